@@ -1,0 +1,70 @@
+"""The algorithms, by the names used in scenes and on the command line.
+
+Modules are imported only when an algorithm is used, and deep-agent modules import torch only
+when an agent is built: listing, validating and tabular training never pay for torch.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.params import build_config
+
+if TYPE_CHECKING:
+    from rlplay.core.scenes import Scene
+
+__all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "make_config", "fit_problem"]
+
+ALGORITHMS: dict[str, str] = {
+    "q-learning": "rlplay.core.agents.q_learning:QLearning",
+    "sarsa": "rlplay.core.agents.sarsa:Sarsa",
+    "expected-sarsa": "rlplay.core.agents.expected_sarsa:ExpectedSarsa",
+    "value-iteration": "rlplay.core.agents.value_iteration:ValueIteration",
+}
+
+DEEP_ALGORITHMS: dict[str, str] = {
+    "dqn": "rlplay.core.agents.dqn:DQN",
+    "reinforce": "rlplay.core.agents.reinforce:Reinforce",
+    "actor-critic": "rlplay.core.agents.actor_critic:ActorCritic",
+}
+
+
+def _available_deep() -> None:
+    """Deep agents join the list once their module exists (importlib finds it without importing torch)."""
+    import importlib.util
+
+    for name, target in DEEP_ALGORITHMS.items():
+        if importlib.util.find_spec(target.split(":")[0]) is not None:
+            ALGORITHMS[name] = target
+
+
+_available_deep()
+
+
+def agent_class(algo: str) -> type[Agent]:
+    module, _, cls = ALGORITHMS[algo].partition(":")
+    return getattr(importlib.import_module(module), cls)
+
+
+def make_config(algo: str, params: dict[str, Any], prefix: str = "") -> Any:
+    return build_config(agent_class(algo).Config, params, prefix=prefix)
+
+
+def fit_problem(algo: str, scene: "Scene") -> str | None:
+    """Why ``algo`` cannot run on ``scene``, or None if it can."""
+    cls = agent_class(algo)
+    if cls.needs_model and not scene.is_grid:
+        import gymnasium
+
+        env = gymnasium.make(scene.env.id, **dict(scene.env.kwargs))
+        has_model = hasattr(env.unwrapped, "P")
+        env.close()
+        if not has_model:
+            return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
+    return None
+
+
+def fits(algo: str, scene: "Scene") -> bool:
+    return fit_problem(algo, scene) is None

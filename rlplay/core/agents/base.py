@@ -1,0 +1,142 @@
+"""The one small protocol every agent implements, tabular or deep.
+
+The session drives an agent with four calls, in this order, for every env step::
+
+    action = agent.act(obs)                       # exploratory (ε-greedy for value methods)
+    update = agent.learn(Transition(...))         # learn from what happened; says what it did
+    ...                                           # at the end of an episode:
+    agent.end_episode()                           # per-episode schedules, Monte-Carlo updates
+
+and reads it with ``greedy`` (evaluation), ``view`` (what a UI draws) and
+``state_dict``/``load_state_dict`` (save and load). Hyperparameters live in ``agent.config``,
+a dataclass made with :func:`rlplay.core.params.hp`; ``agent.set`` changes one between any two
+steps and it takes effect at the next one.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Mapping
+
+import gymnasium as gym
+import numpy as np
+
+from rlplay.core.params import as_dict, with_value
+
+
+@dataclass(frozen=True, slots=True)
+class Transition:
+    obs: Any
+    action: int
+    reward: float
+    next_obs: Any
+    terminated: bool  # the episode really ended: do not bootstrap from next_obs
+    truncated: bool  # cut by a time limit: next_obs still has a value
+
+
+@dataclass(frozen=True, slots=True)
+class Update:
+    """What one ``learn`` call did, with the numbers, for the step inspector."""
+
+    kind: str  # "td" (tabular update), "sweep", "stored" (no update yet), "batch", "episode"
+    td_target: float | None = None
+    td_error: float | None = None
+    q_before: float | None = None
+    q_after: float | None = None
+    next_action: int | None = None  # SARSA's a'
+    loss: float | None = None
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class World:
+    """What an agent may know about its environment."""
+
+    observation_space: gym.Space
+    action_space: gym.spaces.Discrete
+    action_names: tuple[str, ...]
+    model: Mapping[int, Mapping[int, list]] | None = None  # P[s][a] = [(p, s', r, terminated), ...]
+
+    @property
+    def n_actions(self) -> int:
+        return int(self.action_space.n)
+
+    @property
+    def n_states(self) -> int | None:
+        space = self.observation_space
+        return int(space.n) if isinstance(space, gym.spaces.Discrete) else None
+
+
+@dataclass(frozen=True)
+class AgentView:
+    """Everything a UI draws of an agent, copied so the trainer can go on changing the originals."""
+
+    current: Mapping[str, Any] = field(default_factory=dict)  # e.g. {"q": (...)} or {"probs": (...), "value": v}
+    q_table: np.ndarray | None = None  # states × actions (tabular)
+    values: np.ndarray | None = None  # one value per state (grids): max Q, V or the critic
+    greedy: np.ndarray | None = None  # greedy action per state (grids)
+    stats: Mapping[str, Any] = field(default_factory=dict)  # loss, replay fill, sweeps, ...
+
+
+class Agent(ABC):
+    algo: ClassVar[str]  # the name used in scenes and on the command line
+    Config: ClassVar[type]  # its hyperparameter dataclass
+    tabular: ClassVar[bool] = True  # needs a discrete observation space (continuous ones get discretised)
+    needs_model: ClassVar[bool] = False  # needs the transition model P (value iteration)
+    summary: ClassVar[str] = ""
+
+    def __init__(self, world: World, config: Any, seed: int) -> None:
+        self.world = world
+        self.config = config
+        self.rng = np.random.default_rng(seed)
+
+    # --- acting and learning ---------------------------------------------------------------
+    @abstractmethod
+    def act(self, obs: Any) -> int:
+        """The action to take while training (exploratory)."""
+
+    @abstractmethod
+    def greedy(self, obs: Any) -> int:
+        """The best action by the agent's current estimate (ε = 0)."""
+
+    @abstractmethod
+    def learn(self, t: Transition) -> Update:
+        """Learn from one transition and say what was done."""
+
+    def end_episode(self) -> Update | None:
+        """Called once after the last transition of every episode. Default: multiplicative ε decay."""
+        cfg = self.config
+        if hasattr(cfg, "epsilon_decay") and cfg.epsilon_decay != 1.0:
+            self.config = with_value(cfg, "epsilon", max(cfg.epsilon_min, cfg.epsilon * cfg.epsilon_decay))
+        return None
+
+    # --- hyperparameters -------------------------------------------------------------------
+    def set(self, name: str, value: Any) -> None:
+        """Change one hyperparameter (validated); it takes effect at the next step."""
+        self.config = with_value(self.config, name, value, running=True)
+        self.config_changed(name)
+
+    def config_changed(self, name: str) -> None:
+        """Hook for agents that must push a new value somewhere (an optimiser's lr, say)."""
+
+    def hyperparameters(self) -> dict[str, Any]:
+        return as_dict(self.config)
+
+    @property
+    def epsilon(self) -> float | None:
+        return getattr(self.config, "epsilon", None)
+
+    # --- display ---------------------------------------------------------------------------
+    @abstractmethod
+    def view(self, obs: Any) -> AgentView:
+        """What a UI shows, for the current observation ``obs``."""
+
+    # --- save and load ---------------------------------------------------------------------
+    @abstractmethod
+    def state_dict(self) -> dict[str, Any]:
+        """Learned state: numpy arrays and JSON-able values (deep agents: a ``"torch"`` entry)."""
+
+    @abstractmethod
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        """Restore what ``state_dict`` returned; raise ValueError if it does not fit."""

@@ -1,0 +1,31 @@
+"""Expected SARSA (van Seijen et al. 2009): the SARSA target averaged over the ε-greedy policy.
+
+    Q(s, a) ← Q(s, a) + α [r + γ Σ_a' π(a'|s') Q(s', a') − Q(s, a)]
+
+Same fixed point as SARSA, less variance: no sampled a' in the target.
+"""
+
+from __future__ import annotations
+
+from rlplay.core.agents.base import Transition, Update
+from rlplay.core.agents.tabular import TabularAgent
+
+
+class ExpectedSarsa(TabularAgent):
+    algo = "expected-sarsa"
+    summary = "TD control with the expected value of the ε-greedy policy"
+
+    def learn(self, t: Transition) -> Update:
+        cfg, row = self.config, self.q[t.obs]
+        before = row[t.action]
+        if t.terminated:
+            target = t.reward
+        else:
+            nxt = self.q[t.next_obs]
+            best = max(nxt)
+            # ε spread evenly over all actions, the rest on the greedy one (first of ties, as act does).
+            expected = cfg.epsilon * sum(nxt) / self.n_actions + (1.0 - cfg.epsilon) * best
+            target = t.reward + cfg.gamma * expected
+        error = target - before
+        row[t.action] = before + cfg.alpha * error
+        return Update("td", target, error, before, row[t.action])

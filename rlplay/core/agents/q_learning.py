@@ -1,0 +1,26 @@
+"""Q-learning (Watkins 1989): off-policy TD control.
+
+    Q(s, a) ← Q(s, a) + α [r + γ max_a' Q(s', a') − Q(s, a)]
+
+The target bootstraps from the best next action whatever the agent does next, so it learns the
+optimal policy's values while exploring (on the cliff: the risky edge path).
+"""
+
+from __future__ import annotations
+
+from rlplay.core.agents.base import Transition, Update
+from rlplay.core.agents.tabular import TabularAgent
+
+
+class QLearning(TabularAgent):
+    algo = "q-learning"
+    summary = "off-policy TD control: bootstraps from max Q(s', ·)"
+
+    def learn(self, t: Transition) -> Update:
+        cfg, row = self.config, self.q[t.obs]
+        before = row[t.action]
+        # A terminal next state has value 0; a truncated one still has its estimated value.
+        target = t.reward if t.terminated else t.reward + cfg.gamma * max(self.q[t.next_obs])
+        error = target - before
+        row[t.action] = before + cfg.alpha * error
+        return Update("td", target, error, before, row[t.action])

@@ -1,0 +1,43 @@
+"""Environments: rlplay's GridWorld, gymnasium ids, and a discretiser for tabular agents."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
+from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.scenes import GridSpec, Scene
+
+__all__ = ["GridWorld", "Discretise", "make_env", "register", "step_limit"]
+
+ENV_ID = "rlplay/GridWorld-v0"
+
+
+def register() -> None:
+    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` work."""
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")
+
+
+def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
+    """The scene's environment; ``discrete_obs`` wraps continuous observations in the discretiser.
+
+    Grid worlds are built directly (no checker wrappers) so stepping them costs as little as possible.
+    """
+    if isinstance(scene.env, GridSpec):
+        return GridWorld(scene)
+    extra = {"max_episode_steps": scene.max_steps} if scene.max_steps else {}
+    env = gym.make(scene.env.id, **dict(scene.env.kwargs), **extra)
+    if discrete_obs and isinstance(env.observation_space, gym.spaces.Box):
+        low, high = default_bounds(scene)
+        env = Discretise(env, bins=default_bins(scene, len(low)), low=low, high=high)
+    return env
+
+
+def step_limit(env: gym.Env) -> int | None:
+    """The episode step limit an env enforces itself, if any."""
+    limit = getattr(env.unwrapped, "max_steps", None)
+    if limit:
+        return int(limit)
+    spec = getattr(env, "spec", None)
+    return getattr(spec, "max_episode_steps", None) if spec is not None else None

@@ -1,0 +1,126 @@
+"""GridWorld: a gymnasium environment built from a scene's ASCII map.
+
+States are cells numbered row by row (``row * ncols + col``), as in gymnasium's toy-text
+worlds, so the bundled ``cliff`` and ``frozenlake`` scenes reproduce ``CliffWalking-v1`` and
+``FrozenLake-v1`` exactly. The full transition model is exposed as ``P`` for model-based agents.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from rlplay.core.scenes import DIRECTIONS, GridSpec, Scene, load_scene
+
+Transition = tuple[float, int, float, bool]  # (probability, next_state, reward, terminated)
+
+
+class GridWorld(gym.Env):
+    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+
+    def __init__(self, scene: str | Scene = "gridworld", render_mode: str | None = None,
+                 max_steps: int | None = None) -> None:
+        if isinstance(scene, str):
+            scene = load_scene(scene)
+        if not isinstance(scene.env, GridSpec):
+            raise ValueError(f"{scene.source}: env.kind: expected a grid scene for GridWorld")
+        self.scene = scene
+        self.spec_grid: GridSpec = scene.env
+        self.nrows, self.ncols = self.spec_grid.shape
+        self.cells = [[self.spec_grid.legend[ch] for ch in row] for row in self.spec_grid.rows]
+        self.kinds = np.array([[c.kind for c in row] for row in self.cells])
+        self.start_state = next(i * self.ncols + j for i in range(self.nrows) for j in range(self.ncols)
+                                if self.cells[i][j].kind == "start")
+        self.max_steps = max_steps if max_steps is not None else scene.max_steps
+        self.observation_space = spaces.Discrete(self.nrows * self.ncols)
+        self.action_space = spaces.Discrete(4)
+        self.render_mode = render_mode
+        self.P: dict[int, dict[int, list[Transition]]] = self._model()
+        # Flat copies of P for a fast step(): deterministic outcomes skip the random draw.
+        self._outcomes = [[P_sa for _, P_sa in sorted(self.P[s].items())] for s in range(self.observation_space.n)]
+        self._cum = [[np.cumsum([o[0] for o in out]) for out in row] for row in self._outcomes]
+        self.s = self.start_state
+        self.elapsed = 0
+        self.last_action: int | None = None
+
+    # --- the model -------------------------------------------------------------------------
+    def _move(self, i: int, j: int, direction: str) -> tuple[int, float, bool]:
+        di, dj = DIRECTIONS[direction]
+        ni = min(max(i + di, 0), self.nrows - 1)
+        nj = min(max(j + dj, 0), self.ncols - 1)
+        if self.cells[ni][nj].kind == "wall":
+            ni, nj = i, j
+        cell = self.cells[ni][nj]
+        reward = self.spec_grid.step_reward if cell.reward is None else cell.reward
+        if cell.on_enter == "restart":
+            return self.start_state, reward, False
+        return ni * self.ncols + nj, reward, cell.on_enter == "end"
+
+    def _model(self) -> dict[int, dict[int, list[Transition]]]:
+        actions, slip = self.spec_grid.actions, self.spec_grid.slip
+        P: dict[int, dict[int, list[Transition]]] = {}
+        for i in range(self.nrows):
+            for j in range(self.ncols):
+                s = i * self.ncols + j
+                cell = self.cells[i][j]
+                P[s] = {}
+                for a in range(4):
+                    if cell.on_enter == "end":  # absorbing, as in FrozenLake
+                        P[s][a] = [(1.0, s, 0.0, True)]
+                    elif slip > 0:
+                        # Intended move, or one of the two perpendicular ones (neighbours in `actions`).
+                        P[s][a] = [
+                            (1.0 - slip if b == a else slip / 2.0, *self._move(i, j, actions[b]))
+                            for b in ((a - 1) % 4, a, (a + 1) % 4)
+                        ]
+                    else:
+                        P[s][a] = [(1.0, *self._move(i, j, actions[a]))]
+        return P
+
+    # --- gymnasium API ---------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.s = self.start_state
+        self.elapsed = 0
+        self.last_action = None
+        return self.s, {"prob": 1.0}
+
+    def step(self, action):
+        out = self._outcomes[self.s][action]
+        if len(out) == 1:
+            p, s, r, term = out[0]
+        else:
+            k = int(np.searchsorted(self._cum[self.s][action], self.np_random.random(), side="right"))
+            p, s, r, term = out[min(k, len(out) - 1)]
+        self.s = s
+        self.last_action = int(action)
+        self.elapsed += 1
+        trunc = self.max_steps is not None and self.elapsed >= self.max_steps and not term
+        return s, r, term, trunc, {"prob": p}
+
+    def render(self) -> str | None:
+        if self.render_mode != "ansi":
+            return None
+        return self.ansi()
+
+    def ansi(self, state: int | None = None) -> str:
+        """The map as text with the agent drawn as ``A``."""
+        s = self.s if state is None else state
+        lines = []
+        for i, row in enumerate(self.spec_grid.rows):
+            chars = list(row)
+            if s // self.ncols == i:
+                chars[s % self.ncols] = "A"
+            lines.append("".join(chars))
+        return "\n".join(lines) + "\n"
+
+    # --- helpers for agents and views ------------------------------------------------------
+    def position(self, state: int) -> tuple[int, int]:
+        return divmod(int(state), self.ncols)
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        return self.spec_grid.actions

@@ -1,0 +1,100 @@
+"""Per-episode records and running statistics in bounded memory.
+
+A million-episode run keeps: the last 100 returns exactly, and a return history that halves its
+resolution whenever it fills (pairs of buckets merge), so memory and plot cost stay fixed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeRecord:
+    episode: int  # 1-based
+    ret: float
+    length: int
+    epsilon: float | None
+    steps: int  # cumulative env steps at the end of this episode
+    terminated: bool  # False: truncated (time limit) or stopped by hand
+    loss: float | None = None
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["return"] = d.pop("ret")
+        # Fixed key order, so the same run writes the same bytes.
+        out = {k: d[k] for k in ("episode", "return", "length", "epsilon", "steps", "terminated")}
+        if self.loss is not None:
+            out["loss"] = self.loss
+        return out
+
+
+class ReturnHistory:
+    """Episode returns downsampled to at most ``capacity`` buckets (mean, min and max per bucket)."""
+
+    def __init__(self, capacity: int = 2048) -> None:
+        self.capacity = capacity - capacity % 2
+        self.bucket = 1  # episodes per finished bucket
+        self.ends: list[int] = []  # episode number closing each bucket
+        self.means: list[float] = []
+        self.lows: list[float] = []
+        self.highs: list[float] = []
+        self._n = 0
+        self._sum = 0.0
+        self._low = math.inf
+        self._high = -math.inf
+
+    def add(self, episode: int, ret: float) -> None:
+        self._n += 1
+        self._sum += ret
+        self._low = min(self._low, ret)
+        self._high = max(self._high, ret)
+        if self._n < self.bucket:
+            return
+        self.ends.append(episode)
+        self.means.append(self._sum / self._n)
+        self.lows.append(self._low)
+        self.highs.append(self._high)
+        self._n, self._sum, self._low, self._high = 0, 0.0, math.inf, -math.inf
+        if len(self.ends) >= self.capacity:
+            self._halve()
+
+    def _halve(self) -> None:
+        self.ends = self.ends[1::2]
+        self.means = [(a + b) / 2 for a, b in zip(self.means[::2], self.means[1::2])]
+        self.lows = [min(a, b) for a, b in zip(self.lows[::2], self.lows[1::2])]
+        self.highs = [max(a, b) for a, b in zip(self.highs[::2], self.highs[1::2])]
+        self.bucket *= 2
+
+    def points(self) -> tuple[tuple[int, ...], tuple[float, ...]]:
+        """(episode, mean return) per bucket, including the partly filled last one."""
+        ends, means = list(self.ends), list(self.means)
+        if self._n:
+            ends.append(ends[-1] + self._n if ends else self._n)
+            means.append(self._sum / self._n)
+        return tuple(ends), tuple(means)
+
+
+class RunStats:
+    """Counters and summaries of a run so far."""
+
+    def __init__(self) -> None:
+        self.episodes = 0
+        self.recent: deque[float] = deque(maxlen=100)
+        self.history = ReturnHistory()
+        self.best = -math.inf
+        self.last: EpisodeRecord | None = None
+        self.markers: deque[tuple[int, str]] = deque(maxlen=200)  # (episode, "ε=0.05") hyperparameter changes
+
+    def add(self, record: EpisodeRecord) -> None:
+        self.episodes = record.episode
+        self.recent.append(record.ret)
+        self.history.add(record.episode, record.ret)
+        self.best = max(self.best, record.ret)
+        self.last = record
+
+    @property
+    def mean_recent(self) -> float | None:
+        return sum(self.recent) / len(self.recent) if self.recent else None

@@ -1,0 +1,116 @@
+"""Saved agents: one zip file holding the algorithm, hyperparameters, the scene and learned state.
+
+    meta.json    format tag, algorithm, hyperparameters, seed, counters, the scene's TOML text
+    arrays.npz   numpy arrays (Q-tables, values), loaded with allow_pickle=False
+    torch.pt     deep agents only: network and optimiser state, loaded with weights_only=True
+
+Writes go to a temporary file in the same folder, then os.replace: a crash never leaves half a file.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+import zipfile
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from rlplay.core.errors import AgentFileError, RlplayError
+
+if TYPE_CHECKING:
+    from rlplay.core.session import Session
+
+FORMAT = "rlplay-agent"
+VERSION = 1
+
+
+def save_session(session: "Session", path: str) -> None:
+    state = session.agent.state_dict()
+    arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
+    torch_state = state.get("torch")
+    plain = {k: v for k, v in state.items() if k not in arrays and k != "torch"}
+    meta = {
+        "format": FORMAT, "version": VERSION, "algo": session.algo, "seed": session.seed,
+        "hyperparameters": session.agent.hyperparameters(), "params": session.params,
+        "scene": {"name": session.scene.name, "source": session.scene.source, "text": session.scene.text},
+        "counters": {"episodes": session.stats.episodes, "steps": session.total_steps},
+        "state": plain,
+    }
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("meta.json", json.dumps(meta, indent=1, sort_keys=True))
+        npz = io.BytesIO()
+        np.savez(npz, **arrays)
+        zf.writestr("arrays.npz", npz.getvalue())
+        if torch_state is not None:
+            import torch
+
+            blob = io.BytesIO()
+            torch.save(torch_state, blob)
+            zf.writestr("torch.pt", blob.getvalue())
+    _atomic_write(path, buf.getvalue())
+
+
+def _atomic_write(path: str, data: bytes) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_agent_file(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(meta, state) from a saved agent; AgentFileError for anything that is not one."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            if "meta.json" not in names:
+                raise AgentFileError(f"{path}: not an rlplay agent file (no meta.json inside)")
+            meta = json.loads(zf.read("meta.json"))
+            if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+                raise AgentFileError(f"{path}: not an rlplay agent file (format {meta.get('format') if isinstance(meta, dict) else None!r})")
+            if meta.get("version") != VERSION:
+                raise AgentFileError(f"{path}: agent file version {meta.get('version')!r}; expected {VERSION}")
+            state: dict[str, Any] = dict(meta.get("state", {}))
+            with np.load(io.BytesIO(zf.read("arrays.npz")), allow_pickle=False) as npz:
+                state.update({k: npz[k] for k in npz.files})
+            if "torch.pt" in names:
+                import torch
+
+                state["torch"] = torch.load(io.BytesIO(zf.read("torch.pt")), weights_only=True, map_location="cpu")
+    except FileNotFoundError:
+        raise AgentFileError(f"{path}: no such file") from None
+    except AgentFileError:
+        raise
+    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError, RuntimeError) as exc:
+        raise AgentFileError(f"{path}: corrupt or not an rlplay agent file ({exc.__class__.__name__})") from None
+    return meta, state
+
+
+def load_session(path: str) -> "Session":
+    from rlplay.core.scenes import parse_scene
+    from rlplay.core.session import Session
+
+    meta, state = read_agent_file(path)
+    try:
+        scene_info = meta["scene"]
+        scene = parse_scene(scene_info["text"], source=f"{path} (scene {scene_info['name']})", name=scene_info["name"])
+        session = Session(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
+        session.params = dict(meta.get("params", meta["hyperparameters"]))
+        session.agent.load_state_dict(state)
+    except RlplayError as exc:
+        raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
+    except (KeyError, TypeError, ValueError) as exc:
+        raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
+    session.publish()
+    return session

@@ -1,0 +1,324 @@
+"""Scenes: a world plus a preset, read from a TOML file and validated up front.
+
+Every problem is reported as one :class:`SceneError` line naming the file, the field (and the
+map row/column where it applies) and what was expected. ``rlplay check``, ``rlplay train`` and
+the TUI all load scenes through :func:`load_scene`, so they agree on what is valid.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections import deque
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+from rlplay.core.errors import HyperparameterError, SceneError
+
+CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
+ON_ENTER = ("end", "restart", "none")
+DIRECTIONS = {"up": (-1, 0), "right": (0, 1), "down": (1, 0), "left": (0, -1)}
+
+
+@dataclass(frozen=True)
+class CellType:
+    """What a map character is: its kind, the reward for entering it, and what entering does."""
+
+    kind: str
+    reward: float | None = None  # None: the scene's step_reward
+    on_enter: str = "none"
+
+
+DEFAULT_LEGEND: dict[str, CellType] = {
+    ".": CellType("floor"),
+    "F": CellType("floor"),
+    "#": CellType("wall"),
+    "S": CellType("start"),
+    "G": CellType("goal", on_enter="end"),
+    "H": CellType("hole", on_enter="end"),
+    "C": CellType("cliff", reward=-100.0, on_enter="restart"),
+}
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A grid world: an ASCII map with a legend, a per-step reward and an optional slip."""
+
+    rows: tuple[str, ...]
+    legend: Mapping[str, CellType]
+    step_reward: float = 0.0
+    slip: float = 0.0
+    actions: tuple[str, ...] = ("up", "right", "down", "left")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return len(self.rows), len(self.rows[0])
+
+
+@dataclass(frozen=True)
+class GymSpec:
+    """A gymnasium environment by id, with keyword arguments and an optional discretiser."""
+
+    id: str
+    kwargs: Mapping[str, Any] = field(default_factory=dict)
+    bins: tuple[int, ...] | None = None
+    low: tuple[float, ...] | None = None
+    high: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    title: str
+    description: str
+    source: str  # the file it came from, for messages
+    text: str  # the TOML text itself, stored in saved agents so they load anywhere
+    env: GridSpec | GymSpec
+    algo: str
+    agent: Mapping[str, Any]
+    seed: int = 0
+    max_steps: int | None = None
+    episodes: int = 500
+    steps: int | None = None
+    eval_episodes: int = 10
+    solved: float | None = None  # reference line for plots: solved threshold or known optimum
+
+    @property
+    def is_grid(self) -> bool:
+        return isinstance(self.env, GridSpec)
+
+
+def scenes_dir() -> Path:
+    """Where the bundled scenes are: the package data of ``rlplay.scenes``."""
+    return Path(str(resources.files("rlplay.scenes")))
+
+
+def bundled_names() -> list[str]:
+    names = sorted(p.stem for p in scenes_dir().glob("*.toml"))
+    first = [n for n in ("gridworld", "cliff", "frozenlake", "frozenlake8x8", "maze", "cartpole") if n in names]
+    return first + [n for n in names if n not in first]
+
+
+def resolve(ref: str) -> Path:
+    """A bundled scene name or a path to a ``.toml`` file."""
+    path = Path(ref)
+    if path.suffix == ".toml" or path.exists() or "/" in ref:
+        if not path.is_file():
+            raise SceneError(ref, None, "no such file")
+        return path
+    bundled = scenes_dir() / f"{ref}.toml"
+    if not bundled.is_file():
+        raise SceneError(ref, None, "unknown scene; expected a .toml file or one of " + ", ".join(bundled_names()))
+    return bundled
+
+
+def load_scene(ref: str) -> Scene:
+    path = resolve(ref)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(str(path), None, f"cannot read the file ({exc.__class__.__name__})") from None
+    source = ref if path.parent == scenes_dir() else str(path)
+    return parse_scene(text, source=source, name=path.stem)
+
+
+def parse_scene(text: str, source: str, name: str) -> Scene:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(source, None, f"invalid TOML: {exc}") from None
+    r = _Reader(source, data)
+    r.keys("", data, ("title", "description", "seed", "max_steps", "env", "agent", "train"))
+    title = r.get(data, "title", str)
+    description = " ".join(r.get(data, "description", str).split())
+    seed = r.get(data, "seed", int, default=0, low=0)
+    max_steps = r.get(data, "max_steps", int, default=None, low=1)
+    env_table = r.get(data, "env", dict)
+    kind = r.get(env_table, "kind", str, prefix="env.", choices=("grid", "gym"))
+    env: GridSpec | GymSpec = _grid(r, env_table) if kind == "grid" else _gym(r, env_table)
+    agent_table = dict(r.get(data, "agent", dict))
+    algo = r.get(agent_table, "algo", str, prefix="agent.")
+    agent_table.pop("algo")
+    train = r.get(data, "train", dict, default={})
+    r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved"))
+    scene = Scene(
+        name=name, title=title, description=description, source=source, text=text, env=env,
+        algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
+        episodes=r.get(train, "episodes", int, prefix="train.", default=500, low=1),
+        steps=r.get(train, "steps", int, prefix="train.", default=None, low=1),
+        eval_episodes=r.get(train, "eval_episodes", int, prefix="train.", default=10, low=0),
+        solved=r.get(train, "solved", float, prefix="train.", default=None),
+    )
+    check_algo(scene, algo, agent_table)
+    return scene
+
+
+def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
+    """Raise SceneError unless ``algo`` exists, fits the scene's world, and ``params`` are valid for it."""
+    from rlplay.core import agents
+
+    if algo not in agents.ALGORITHMS:
+        raise SceneError(scene.source, "agent.algo", f"unknown algorithm {algo!r}; expected one of " + ", ".join(agents.ALGORITHMS))
+    problem = agents.fit_problem(algo, scene)
+    if problem:
+        raise SceneError(scene.source, "agent.algo", problem)
+    try:
+        agents.make_config(algo, dict(params), prefix=field_prefix)
+    except HyperparameterError as exc:
+        raise SceneError(scene.source, exc.name, exc.message) from None
+
+
+def _grid(r: "_Reader", t: dict) -> GridSpec:
+    r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions"))
+    raw = r.get(t, "map", str, prefix="env.")
+    rows = tuple(line.strip() for line in raw.strip("\n").splitlines() if line.strip())
+    if not rows:
+        r.fail("env.map", "expected at least one row")
+    legend = dict(DEFAULT_LEGEND)
+    for char, entry in r.get(t, "legend", dict, prefix="env.", default={}).items():
+        where = f"env.legend.{char}"
+        if len(char) != 1 or char.isspace():
+            r.fail(where, "expected a single non-space character as the key")
+        if not isinstance(entry, dict):
+            r.fail(where, f"expected a table like {{ type = \"goal\", reward = 1 }}, got {entry!r}")
+        r.keys(where + ".", entry, ("type", "reward", "on_enter"))
+        kind = r.get(entry, "type", str, prefix=where + ".", choices=CELL_TYPES)
+        base = next((c for c in DEFAULT_LEGEND.values() if c.kind == kind), CellType(kind))
+        legend[char] = CellType(
+            kind=kind,
+            reward=r.get(entry, "reward", float, prefix=where + ".", default=base.reward),
+            on_enter=r.get(entry, "on_enter", str, prefix=where + ".", default=base.on_enter, choices=ON_ENTER),
+        )
+    width = len(rows[0])
+    for i, row in enumerate(rows, 1):
+        if len(row) != width:
+            r.fail("env.map", f"row {i} has {len(row)} cells; expected {width} like row 1 (the map must be rectangular)")
+        for j, ch in enumerate(row, 1):
+            if ch not in legend:
+                r.fail("env.map", f"row {i}, column {j}: unknown cell {ch!r}; expected one of {' '.join(legend)} (or add it to env.legend)")
+    starts = [(i, j) for i, row in enumerate(rows) for j, ch in enumerate(row) if legend[ch].kind == "start"]
+    if not starts:
+        r.fail("env.map", "no start cell; expected exactly one (S)")
+    if len(starts) > 1:
+        where = ", ".join(f"row {i + 1} column {j + 1}" for i, j in starts[:3])
+        r.fail("env.map", f"{len(starts)} start cells ({where}); expected exactly one")
+    actions = tuple(r.get(t, "actions", list, prefix="env.", default=["up", "right", "down", "left"]))
+    if sorted(map(str, actions)) != sorted(DIRECTIONS) or not _cyclic(actions):
+        r.fail("env.actions", "expected the four directions up, right, down, left in clockwise or anticlockwise order")
+    spec = GridSpec(
+        rows=rows, legend=legend,
+        step_reward=r.get(t, "step_reward", float, prefix="env.", default=0.0),
+        slip=r.get(t, "slip", float, prefix="env.", default=0.0, low=0.0, high=1.0),
+        actions=actions,
+    )
+    if not _goal_reachable(spec, starts[0]):
+        i, j = starts[0]
+        r.fail("env.map", f"no goal is reachable from the start (row {i + 1}, column {j + 1}); expected a path to a G cell")
+    return spec
+
+
+def _cyclic(actions: tuple[str, ...]) -> bool:
+    """Neighbours in the list are perpendicular, so slipping to index a±1 means slipping sideways."""
+    for a, b in zip(actions, actions[1:] + actions[:1]):
+        (da, ea), (db, eb) = DIRECTIONS[a], DIRECTIONS[b]
+        if da * db + ea * eb != 0:
+            return False
+    return True
+
+
+def _goal_reachable(spec: GridSpec, start: tuple[int, int]) -> bool:
+    nrows, ncols = spec.shape
+    seen, todo = {start}, deque([start])
+    while todo:
+        i, j = todo.popleft()
+        for di, dj in DIRECTIONS.values():
+            ni, nj = i + di, j + dj
+            if not (0 <= ni < nrows and 0 <= nj < ncols) or (ni, nj) in seen:
+                continue
+            cell = spec.legend[spec.rows[ni][nj]]
+            if cell.kind == "goal":
+                return True
+            if cell.kind == "wall" or cell.on_enter != "none":
+                continue
+            seen.add((ni, nj))
+            todo.append((ni, nj))
+    return False
+
+
+def _gym(r: "_Reader", t: dict) -> GymSpec:
+    r.keys("env.", t, ("kind", "id", "kwargs", "discretise"))
+    env_id = r.get(t, "id", str, prefix="env.")
+    import gymnasium
+
+    try:
+        gymnasium.spec(env_id)
+    except Exception:  # gymnasium raises several error types for unknown or deprecated ids
+        r.fail("env.id", f"unknown gymnasium id {env_id!r}; expected a registered id such as CartPole-v1")
+    kwargs = r.get(t, "kwargs", dict, prefix="env.", default={})
+    disc = r.get(t, "discretise", dict, prefix="env.", default={})
+    r.keys("env.discretise.", disc, ("bins", "low", "high"))
+    def numbers(key: str, kind: type) -> tuple | None:
+        value = r.get(disc, key, list, prefix="env.discretise.", default=None)
+        if value is None:
+            return None
+        if not value or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            r.fail(f"env.discretise.{key}", f"expected a list of numbers, got {value!r}")
+        if kind is int and not all(isinstance(v, int) and v >= 1 for v in value):
+            r.fail(f"env.discretise.{key}", f"expected a list of whole numbers >= 1, got {value!r}")
+        return tuple(kind(v) for v in value)
+    spec = GymSpec(id=env_id, kwargs=kwargs, bins=numbers("bins", int), low=numbers("low", float), high=numbers("high", float))
+    try:
+        env = gymnasium.make(env_id, **kwargs)
+    except Exception as exc:
+        r.fail("env.kwargs", f"gymnasium could not make {env_id} with these arguments ({_short(exc)})")
+    try:
+        if not isinstance(env.action_space, gymnasium.spaces.Discrete):
+            r.fail("env.id", f"{env_id} has a {type(env.action_space).__name__} action space; expected a discrete one")
+    finally:
+        env.close()
+    return spec
+
+
+def _short(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0][:160] if text else exc.__class__.__name__
+
+
+class _Reader:
+    """Typed access to a parsed TOML document, raising SceneError with the field's dotted name."""
+
+    _NAMES = {str: "text", int: "an integer", float: "a number", bool: "true or false", dict: "a table", list: "a list"}
+
+    def __init__(self, source: str, data: dict) -> None:
+        self.source, self.data = source, data
+
+    def fail(self, where: str, message: str) -> None:
+        raise SceneError(self.source, where, message)
+
+    def keys(self, prefix: str, table: dict, allowed: tuple[str, ...]) -> None:
+        for key in table:
+            if key not in allowed:
+                self.fail(prefix + key, "unknown key; expected one of " + ", ".join(allowed))
+
+    _MISSING = object()
+
+    def get(self, table: dict, key: str, kind: type, prefix: str = "", default: Any = _MISSING,
+            low: float | None = None, high: float | None = None, choices: tuple[str, ...] | None = None) -> Any:
+        where = prefix + key
+        if key not in table:
+            if default is self._MISSING:
+                self.fail(where, f"missing; expected {self._NAMES[kind]}")
+            return default
+        value = table[key]
+        ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value, ok = float(value), True
+        if not ok:
+            self.fail(where, f"expected {self._NAMES[kind]}, got {value!r}")
+        if choices is not None and value not in choices:
+            self.fail(where, f"expected one of {', '.join(choices)}, got {value!r}")
+        if (low is not None and value < low) or (high is not None and value > high):
+            bounds = f"in [{low}, {high}]" if low is not None and high is not None else f">= {low}" if low is not None else f"<= {high}"
+            self.fail(where, f"expected {self._NAMES[kind]} {bounds}, got {value!r}")
+        return value

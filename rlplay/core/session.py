@@ -1,0 +1,294 @@
+"""The engine: owns the env, the agent and their RNGs; steps, runs episodes, keeps metrics.
+
+A UI never trains and a trainer thread never touches a widget. The trainer calls :meth:`run`
+(or :meth:`step` for a hand step); the session publishes an immutable :class:`Snapshot` at most
+``publish_hz`` times a second into ``session.snapshot``, which a UI polls. Hyperparameter changes
+from another thread are validated at once and applied between two steps.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from rlplay.core import agents
+from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.envs import make_env, step_limit
+from rlplay.core.metrics import EpisodeRecord, RunStats
+from rlplay.core.params import specs, with_value
+from rlplay.core.scenes import Scene
+
+EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit of its own
+TRAIL_LENGTH = 400
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
+
+    transition: Transition
+    update: Update
+    episode: EpisodeRecord | None
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """An immutable picture of a session, safe to read from any thread."""
+
+    version: int
+    scene: str
+    algo: str
+    seed: int
+    episodes: int  # finished episodes
+    steps: int  # total env steps
+    episode_steps: int  # steps into the current episode
+    episode_return: float
+    obs: Any  # the current observation
+    last_return: float | None
+    mean_return_100: float | None
+    best_return: float | None
+    epsilon: float | None
+    steps_per_second: float
+    hyperparameters: Mapping[str, Any]
+    view: AgentView
+    trail: tuple[int, ...]  # states visited this episode (discrete worlds)
+    history: tuple[tuple[int, ...], tuple[float, ...]]  # downsampled (episode, mean return)
+    markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
+    last_step: StepResult | None = None  # the last hand step, for the inspector
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
+    if stop is None:
+        return lambda: False
+    if isinstance(stop, threading.Event):
+        return stop.is_set
+    return stop
+
+
+class Session:
+    def __init__(self, scene: Scene, algo: str | None = None, params: Mapping[str, Any] | None = None,
+                 seed: int | None = None) -> None:
+        self.scene = scene
+        self.algo = algo or scene.algo
+        if self.algo not in agents.ALGORITHMS:
+            raise agents_unknown(self.algo)
+        cls = agents.agent_class(self.algo)
+        # A scene's preset belongs to its own algorithm; another algorithm keeps the settings it shares.
+        preset = dict(scene.agent) if self.algo == scene.algo else {
+            k: v for k, v in scene.agent.items() if k in specs(cls.Config)}
+        preset.update(params or {})
+        self.params = preset  # what was asked for, for saving and resetting
+        config = agents.make_config(self.algo, preset)
+        self.seed = scene.seed if seed is None else int(seed)
+        self.env = make_env(scene, discrete_obs=cls.tabular)
+        self.step_limit = step_limit(self.env)
+        unwrapped = self.env.unwrapped
+        self.world = World(
+            observation_space=self.env.observation_space,
+            action_space=self.env.action_space,
+            action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
+            model=getattr(unwrapped, "P", None),
+        )
+        # Independent streams for env and agent, both from the one seed.
+        env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
+        self.agent: Agent = cls(self.world, config, seed=int(agent_seed))
+        self._env_seed = int(env_seed)
+        self.stats = RunStats()
+        self.total_steps = 0
+        self._pending: list[tuple[str, Any]] = []
+        self._lock = threading.Lock()
+        self._version = 0
+        self._rate = 0.0
+        self._start_episode(seed=self._env_seed)
+        self.snapshot: Snapshot = self._make_snapshot(None)
+
+    # --- episodes --------------------------------------------------------------------------
+    def _start_episode(self, seed: int | None = None) -> None:
+        self.obs, _ = self.env.reset(seed=seed)
+        self.episode_steps = 0
+        self.episode_return = 0.0
+        self._loss_sum = 0.0
+        self._loss_n = 0
+        self.trail: deque[int] = deque(maxlen=TRAIL_LENGTH)
+        if self.world.n_states is not None:
+            self.trail.append(int(self.obs))
+
+    def _finish_episode(self, terminated: bool) -> EpisodeRecord:
+        record = EpisodeRecord(
+            episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
+            epsilon=self.agent.epsilon, steps=self.total_steps, terminated=terminated,
+            loss=self._loss_sum / self._loss_n if self._loss_n else None,
+        )
+        self.stats.add(record)
+        self.agent.end_episode()
+        self._start_episode()
+        return record
+
+    # --- stepping --------------------------------------------------------------------------
+    def step(self) -> StepResult:
+        """One env step with learning: exactly what training does, with what happened returned."""
+        if self._pending:
+            self._apply_pending()
+        result = self._step()
+        self.snapshot = self._make_snapshot(result)
+        return result
+
+    def _step(self) -> StepResult:
+        obs = self.obs
+        action = self.agent.act(obs)
+        next_obs, reward, terminated, truncated, _ = self.env.step(action)
+        t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
+        update = self.agent.learn(t)
+        if update.loss is not None:
+            self._loss_sum += update.loss
+            self._loss_n += 1
+        self.total_steps += 1
+        self.episode_steps += 1
+        self.episode_return += t.reward
+        if terminated or truncated:
+            return StepResult(t, update, self._finish_episode(t.terminated))
+        self.obs = next_obs
+        if self.world.n_states is not None:
+            self.trail.append(int(next_obs))
+        return StepResult(t, update, None)
+
+    def run(self, stop: Callable[[], bool] | threading.Event | None = None, *, episodes: int | None = None,
+            steps: int | None = None, on_episode: Callable[[EpisodeRecord], None] | None = None,
+            publish_hz: float = 30.0, rate: float | None = None) -> int:
+        """Train until ``stop`` says so, or ``episodes`` more episodes end, or ``steps`` more steps.
+
+        ``rate`` (steps per second) slows training down to be watched; None is flat out.
+        ``stop`` is checked at least every 64 steps and at every episode end. Returns steps taken.
+        """
+        should_stop = _stopper(stop)
+        period = 1.0 / publish_hz if publish_hz > 0 else math.inf
+        wait = threading.Event().wait if rate else None
+        start_steps, start_episodes = self.total_steps, self.stats.episodes
+        t0 = last_publish = time.perf_counter()
+        done = 0
+        while not should_stop():
+            for _ in range(1 if rate else 64):
+                if self._pending:
+                    self._apply_pending()
+                result = self._step()
+                done += 1
+                if result.episode is not None:
+                    if on_episode is not None:
+                        on_episode(result.episode)
+                    if episodes is not None and self.stats.episodes - start_episodes >= episodes:
+                        break
+                if steps is not None and done >= steps:
+                    break
+            else:
+                now = time.perf_counter()
+                if now - last_publish >= period:
+                    self._rate = done / (now - t0) if now > t0 else 0.0
+                    self.snapshot = self._make_snapshot(None)
+                    last_publish = now
+                if wait is not None:
+                    wait(1.0 / rate)
+                continue
+            break  # an inner break: a budget was reached
+        elapsed = time.perf_counter() - t0
+        if done and elapsed > 0:
+            self._rate = done / elapsed
+        self.snapshot = self._make_snapshot(None)
+        return self.total_steps - start_steps
+
+    # --- hyperparameters -------------------------------------------------------------------
+    def set_hyperparameter(self, name: str, value: Any) -> Any:
+        """Validate now (raises HyperparameterError), apply between the next two steps. Thread-safe."""
+        checked = with_value(self.agent.config, name, value, running=True)
+        value = getattr(checked, name)
+        with self._lock:
+            self._pending.append((name, value))
+        return value
+
+    def _apply_pending(self) -> None:
+        with self._lock:
+            pending, self._pending = self._pending, []
+        for name, value in pending:
+            self.agent.set(name, value)
+            self.params[name] = value
+            self.stats.markers.append((self.stats.episodes, f"{name}={value:g}" if isinstance(value, float) else f"{name}={value}"))
+
+    def hyperparameters(self) -> dict[str, Any]:
+        return self.agent.hyperparameters()
+
+    # --- evaluation ------------------------------------------------------------------------
+    def evaluate(self, episodes: int = 10, seed: int | None = None) -> list[float]:
+        """Greedy returns on a fresh env (training env and RNGs untouched), each capped at the step limit."""
+        env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
+        cap = step_limit(env) or EVAL_CAP
+        returns = []
+        try:
+            for i in range(episodes):
+                obs, _ = env.reset(seed=(self.seed + 10_000 if seed is None else seed) if i == 0 else None)
+                total = 0.0
+                for _ in range(cap):
+                    obs, reward, terminated, truncated, _ = env.step(self.agent.greedy(obs))
+                    total += float(reward)
+                    if terminated or truncated:
+                        break
+                returns.append(total)
+        finally:
+            env.close()
+        return returns
+
+    # --- snapshots -------------------------------------------------------------------------
+    def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
+        self._version += 1
+        stats = self.stats
+        return Snapshot(
+            version=self._version, scene=self.scene.name, algo=self.algo, seed=self.seed,
+            episodes=stats.episodes, steps=self.total_steps, episode_steps=self.episode_steps,
+            episode_return=self.episode_return, obs=_frozen(self.obs),
+            last_return=stats.last.ret if stats.last else None, mean_return_100=stats.mean_recent,
+            best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
+            steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
+            view=self.agent.view(self.obs), trail=tuple(self.trail), history=stats.history.points(),
+            markers=tuple(stats.markers), last_step=last_step,
+        )
+
+    def publish(self) -> Snapshot:
+        """Make a fresh snapshot now (e.g. after a change while paused)."""
+        if self._pending:
+            self._apply_pending()
+        self.snapshot = self._make_snapshot(self.snapshot.last_step)
+        return self.snapshot
+
+    def close(self) -> None:
+        self.env.close()
+
+    # --- save and load ---------------------------------------------------------------------
+    def save(self, path: str) -> None:
+        from rlplay.core.persist import save_session
+
+        save_session(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "Session":
+        from rlplay.core.persist import load_session
+
+        return load_session(path)
+
+
+def agents_unknown(algo: str) -> Exception:
+    from rlplay.core.errors import RlplayError
+
+    return RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+
+
+def _frozen(obs: Any) -> Any:
+    if isinstance(obs, np.ndarray):
+        out = obs.copy()
+        out.flags.writeable = False
+        return out
+    return obs
