@@ -254,8 +254,13 @@ class Session:
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=self.agent.view(self.obs), trail=tuple(self.trail), history=stats.history.points(),
-            markers=tuple(stats.markers), last_step=last_step,
+            markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
         )
+
+    def _extra(self) -> dict[str, Any]:
+        # A discretised env's own observation, so a view can draw the real state (the cart and pole).
+        raw = getattr(self.env, "last_raw", None)
+        return {"raw_obs": _frozen(np.asarray(raw, dtype=np.float64))} if raw is not None else {}
 
     def publish(self) -> Snapshot:
         """Make a fresh snapshot now (e.g. after a change while paused)."""

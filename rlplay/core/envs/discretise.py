@@ -49,8 +49,10 @@ class Discretise(gym.ObservationWrapper):
         self.width = (np.asarray(high, dtype=np.float64) - self.low) / self.bins
         self.strides = np.cumprod(np.concatenate(([1], self.bins[:0:-1])))[::-1]
         self.observation_space = gym.spaces.Discrete(int(np.prod(self.bins)))
+        self.last_raw = None
 
     def observation(self, obs) -> int:
+        self.last_raw = obs  # the unbinned observation, for views that draw the real state
         idx = np.floor((np.asarray(obs, dtype=np.float64) - self.low) / self.width).astype(np.int64)
         idx = np.clip(idx, 0, self.bins - 1)
         return int(idx @ self.strides)
