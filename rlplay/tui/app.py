@@ -1,0 +1,253 @@
+"""The rlplay app: watch, steer and step an agent while it learns.
+
+One engine thread (a Textual thread worker, see :mod:`rlplay.tui.engine`) does everything that
+touches the session: training, hand steps, building a new session (which may import torch),
+saving and loading. The UI enqueues jobs and polls the published snapshot; the engine reports
+back only rare events (a job finished, an error, a new session) with ``post_message``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any, Iterable
+
+from textual.app import App, SystemCommand
+from textual.message import Message
+from textual.screen import Screen
+from textual.worker import get_current_worker
+
+from rlplay.core import agents
+from rlplay.core.errors import RlplayError
+from rlplay.core.params import specs
+from rlplay.core.scenes import Scene, bundled_names, load_scene
+from rlplay.core.session import Session
+from rlplay.tui.engine import Engine, Job
+from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, ScenePicker
+from rlplay.tui.screens.main import MainScreen
+
+SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
+
+
+class EngineError(Message):
+    def __init__(self, job: Job, error: BaseException) -> None:
+        super().__init__()
+        self.job, self.error = job, error
+
+
+class SessionChanged(Message):
+    def __init__(self, session: Session, job: Job) -> None:
+        super().__init__()
+        self.session, self.job = session, job
+
+
+class JobDone(Message):
+    def __init__(self, job: Job) -> None:
+        super().__init__()
+        self.job = job
+
+
+class RlplayApp(App):
+    """``RlplayApp(session).run()``. ``deterministic=True`` (tests) turns off the cursor blink."""
+
+    CSS_PATH = "rlplay.tcss"
+    TITLE = "rlplay"
+
+    def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 12.0,
+                 deterministic: bool = False, train: bool = False) -> None:
+        super().__init__()
+        self.engine = Engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
+                             on_session=lambda s, job: self.post_message(SessionChanged(s, job)),
+                             on_done=lambda job: self.post_message(JobDone(job)))
+        self.speed = speed
+        self.poll_hz = poll_hz
+        self.deterministic = deterministic
+        self._train_on_start = train
+        self._fits: dict[str, list[str]] = {}
+        self.last_path: str | None = None
+
+    @property
+    def session(self) -> Session:
+        return self.engine.session
+
+    def get_default_screen(self) -> Screen:
+        return MainScreen()
+
+    def on_mount(self) -> None:
+        self.run_worker(self._engine_loop, thread=True, name="engine", group="engine", exit_on_error=False)
+        self._titles()
+        if self._train_on_start:
+            self.toggle_training()
+
+    def _engine_loop(self) -> None:
+        worker = get_current_worker()
+        self.engine.loop(lambda: worker.is_cancelled)
+
+    def _titles(self) -> None:
+        session = self.session
+        self.title = f"rlplay · {session.scene.title}"
+        self.sub_title = f"{session.algo} · seed {session.seed}"
+
+    @property
+    def main(self) -> MainScreen | None:
+        for screen in self.screen_stack:
+            if isinstance(screen, MainScreen):
+                return screen
+        return None
+
+    def _poll(self, force: bool = True) -> None:
+        main = self.main
+        if main is not None and main.is_mounted:
+            main.poll(force=force)
+
+    # --- what the keys do ------------------------------------------------------------------
+    def toggle_training(self) -> None:
+        if self.engine.training:
+            self.engine.pause()
+        else:
+            self.engine.submit(Job("train", rate=self.speed))
+
+    def pause(self) -> bool:
+        """Pause; returns whether training was running."""
+        was = self.engine.training
+        self.engine.pause()
+        return was
+
+    def hand(self, kind: str) -> None:
+        self.pause()
+        self.engine.submit(Job(kind))
+
+    def change_speed(self, direction: int) -> None:
+        i = SPEEDS.index(self.speed) if self.speed in SPEEDS else len(SPEEDS) - 1
+        self.speed = SPEEDS[min(max(i + direction, 0), len(SPEEDS) - 1)]
+        if self.pause():  # restart the run at the new rate
+            self.engine.submit(Job("train", rate=self.speed))
+
+    def publish_soon(self) -> None:
+        """Paused: apply a hyperparameter change now so the panels show it."""
+        self.engine.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
+
+    def _replace(self, build, label: str, resume_on_error: bool) -> None:
+        was = self.pause()
+        self.engine.submit(Job("call", call=build, label=label))
+        self._resume_on_error = was and resume_on_error
+
+    def reset_agent(self) -> None:
+        self._replace(lambda s: Session(s.scene, s.algo, dict(s.params), s.seed), "Agent reset", False)
+
+    def switch_algorithm(self, algo: str) -> None:
+        def build(s: Session) -> Session:
+            shared = {k: v for k, v in s.params.items() if k in specs(agents.agent_class(algo).Config)}
+            return Session(s.scene, algo, shared, s.seed)
+        self._replace(build, f"Algorithm: {algo}", True)
+
+    def switch_scene(self, ref: str) -> None:
+        self._replace(lambda s: Session(load_scene(ref)), f"Scene: {ref}", True)
+
+    def save(self, path: str) -> None:
+        was = self.pause()
+        self.last_path = path
+        self.engine.submit(Job("call", call=lambda s: s.save(path), label=f"Saved {path}"))
+        if was:
+            self.engine.submit(Job("train", rate=self.speed))
+
+    def load(self, path: str) -> None:
+        self.last_path = path
+        self._replace(lambda s: Session.load(path), f"Loaded {path}", True)
+
+    def algorithms_for(self, scene: Scene) -> list[str]:
+        """Every algorithm that fits the scene (cached: the check may build a gym env)."""
+        if scene.name not in self._fits:
+            self._fits[scene.name] = [a for a in agents.ALGORITHMS if agents.fits(a, scene)]
+        return self._fits[scene.name]
+
+    # --- dialogs ---------------------------------------------------------------------------
+    def ask_save(self) -> None:
+        default = self.last_path or f"{self.session.scene.name}-{self.session.algo}.rlplay"
+        self.push_screen(PathPrompt("Save the agent to", default), lambda p: p and self.save(p))
+
+    def ask_load(self) -> None:
+        default = self.last_path or f"{self.session.scene.name}-{self.session.algo}.rlplay"
+        self.push_screen(PathPrompt("Load an agent from", default), lambda p: p and self.load(p))
+
+    def ask_scene(self) -> None:
+        scenes = []
+        for name in bundled_names():
+            try:
+                scenes.append((name, load_scene(name).title))
+            except RlplayError:
+                continue
+        self.push_screen(ScenePicker(scenes, self.session.scene.name), lambda ref: ref and self.switch_scene(ref))
+
+    def show_help(self) -> None:
+        keys = [(b.key.replace("question_mark", "?").replace("plus,equals_sign", "+").replace("left_square_bracket", "["), b.description)
+                for b in MainScreen.BINDINGS]
+        keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
+        self.push_screen(HelpScreen(keys))
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        main = self.main
+        if main is None:
+            return
+        yield SystemCommand("Train / pause", "Start or pause training (space)", self.toggle_training)
+        yield SystemCommand("Step", "One transition by hand (n)", lambda: self.hand("step"))
+        yield SystemCommand("Episode", "One episode by hand (e)", lambda: self.hand("episode"))
+        yield SystemCommand("Reset agent", "A fresh agent; scene and hyperparameters stay (r)", self.reset_agent)
+        yield SystemCommand("Save agent", "Save the agent to a file (s)", self.ask_save)
+        yield SystemCommand("Load agent", "Load a saved agent (l)", self.ask_load)
+        yield SystemCommand("Change scene", "Pick a scene or open a scene file (c)", self.ask_scene)
+        for name in bundled_names():
+            yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", lambda n=name: self.switch_scene(n))
+        for algo in self.algorithms_for(self.session.scene):
+            yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", lambda a=algo: self.switch_algorithm(a))
+        for name, what in (("show_values", "values"), ("show_policy", "policy arrows"), ("show_trail", "trail")):
+            yield SystemCommand(f"Toggle {what}", f"Show or hide the {what}", lambda n=name: main.action_toggle(n))
+
+    # --- what the engine reports -----------------------------------------------------------
+    def on_engine_error(self, message: EngineError) -> None:
+        error = message.error
+        text = str(error) if isinstance(error, RlplayError) else f"{type(error).__name__}: {error}"
+        title = "Could not do that" if message.job.kind == "call" else "Training stopped"
+        self.notify(text, title=title, severity="error", timeout=8)
+        self.engine.pause()
+        if message.job.kind == "call" and getattr(self, "_resume_on_error", False):
+            self._resume_on_error = False
+            self.engine.submit(Job("train", rate=self.speed))
+        main = self.main
+        if main is not None and main.is_mounted and message.job.kind == "call":
+            # A refused algorithm switch: show the algorithm still in use.
+            for select in main.query("#algo"):
+                select.value = self.session.algo  # type: ignore[attr-defined]
+        self._poll()
+
+    async def on_session_changed(self, message: SessionChanged) -> None:
+        self._resume_on_error = False
+        self._titles()
+        main = self.main
+        if main is not None:
+            await main.recompose()
+            main.poll(force=True)
+        if message.job.label:
+            self.notify(message.job.label, timeout=3)
+
+    def on_job_done(self, message: JobDone) -> None:
+        job = message.job
+        if job.kind == "call" and job.label.startswith("Saved") and not job.failed:
+            self.notify(job.label, timeout=3)
+        self._poll()
+
+    # --- tests and benchmarks --------------------------------------------------------------
+    async def settle(self) -> None:
+        """Wait until every queued job is done and drawn (never while training runs on)."""
+        await asyncio.to_thread(self.engine.wait_idle)
+        await asyncio.sleep(0)
+        self._poll()
+
+    # --- quitting --------------------------------------------------------------------------
+    async def action_quit(self) -> None:
+        self.engine.close(timeout=1.0)
+        self.exit()
+
+    def on_unmount(self) -> None:
+        self.engine.close(timeout=1.0)
+

@@ -1,0 +1,123 @@
+"""The one thread that touches the session: a FIFO of jobs (train, step, episode, build, save).
+
+The app runs :meth:`Engine.loop` in a Textual thread worker. Every job runs there, one after
+another in the order they were asked for, so a hand step queued after ``n n n`` sees exactly those
+three steps done. The UI never trains: it enqueues jobs, reads ``engine.session.snapshot`` and
+calls the session's thread-safe ``set_hyperparameter``. Pausing sets the running job's stop event;
+the session's run loop checks it at least every 64 steps.
+
+No Textual import here: the engine reports through the two callbacks it is given.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from rlplay.core.session import Session
+
+
+@dataclass
+class Job:
+    kind: str  # "train", "step", "episode", "call"
+    rate: float | None = None  # train: steps per second, None flat out
+    call: Callable[[Session], Session | None] | None = None  # "call": may return a new session
+    label: str = ""
+    stop: threading.Event = field(default_factory=threading.Event)
+    failed: bool = False
+
+
+class Engine:
+    def __init__(self, session: Session, *, on_error: Callable[[Job, BaseException], None],
+                 on_session: Callable[[Session, Job], None], on_done: Callable[[Job], None]) -> None:
+        self.session = session  # replaced only by the engine thread (one reference assignment)
+        self._jobs: queue.Queue[Job] = queue.Queue()
+        self._current: Job | None = None
+        self._closed = threading.Event()
+        self._on_error, self._on_session, self._on_done = on_error, on_session, on_done
+        self.thread: threading.Thread | None = None
+
+    # --- asked for by the UI thread --------------------------------------------------------
+    def submit(self, job: Job) -> Job:
+        self._jobs.put(job)
+        return job
+
+    def pause(self) -> None:
+        """Stop training and hand episodes: the running one, and any still queued."""
+        with self._jobs.mutex:
+            waiting = list(self._jobs.queue)
+        for job in [self._current, *waiting]:
+            if job is not None and job.kind in ("train", "episode"):
+                job.stop.set()
+
+    @property
+    def training(self) -> bool:
+        """True while a training job runs or waits to run (and has not been stopped)."""
+        with self._jobs.mutex:
+            waiting = list(self._jobs.queue)
+        return any(j is not None and j.kind == "train" and not j.stop.is_set() for j in [self._current, *waiting])
+
+    @property
+    def busy(self) -> bool:
+        return self._current is not None or not self._jobs.empty()
+
+    def wait_idle(self) -> None:
+        """Block until every submitted job is done (tests and benchmarks; never the UI thread)."""
+        self._jobs.join()
+
+    def close(self, timeout: float = 2.0) -> None:
+        """Stop everything and wait for the thread to end."""
+        self._closed.set()
+        self.pause()
+        if self.thread is not None and self.thread is not threading.current_thread():
+            self.thread.join(timeout)
+
+    # --- the engine thread -----------------------------------------------------------------
+    def loop(self, cancelled: Callable[[], bool]) -> None:
+        self.thread = threading.current_thread()
+        finished = lambda: self._closed.is_set() or cancelled()  # noqa: E731
+        while not finished():
+            try:
+                job = self._jobs.get(timeout=0.05)
+            except queue.Empty:
+                continue
+            self._current = job
+            try:
+                if not job.stop.is_set() and not finished():
+                    self._run(job, lambda: job.stop.is_set() or finished())
+            except Exception as exc:  # a crash in the trainer: report, pause, keep the app running
+                job.failed = True
+                self._on_error(job, exc)
+            finally:
+                self._current = None
+                self._jobs.task_done()
+            self._on_done(job)
+        # Leave nobody waiting on jobs that will never run.
+        while True:
+            try:
+                self._jobs.get_nowait()
+            except queue.Empty:
+                break
+            self._jobs.task_done()
+
+    def _run(self, job: Job, stop: Callable[[], bool]) -> None:
+        session = self.session
+        if job.kind == "train":
+            session.run(stop=stop, rate=job.rate)
+        elif job.kind == "step":
+            session.step()
+        elif job.kind == "episode":
+            while not stop():
+                if session.step().episode is not None:
+                    break
+        elif job.kind == "call":
+            assert job.call is not None
+            new = job.call(session)
+            if isinstance(new, Session) and new is not session:
+                self.session = new
+                session.close()
+                self._on_session(new, job)
+        else:
+            raise ValueError(f"unknown job {job.kind!r}")

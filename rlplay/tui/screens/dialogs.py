@@ -1,0 +1,96 @@
+"""Small modal screens: help, a file path prompt (save, load), and the scene picker."""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+from rich.text import Text
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Input, Label, OptionList, Static
+from textual.widgets.option_list import Option
+
+HELP = """\
+Press space and watch the agent learn: the grid shows each cell's value (red low, green high)
+and the greedy action as an arrow; the plot shows episode returns and their moving average,
+the green line is the scene's "solved" level and orange lines mark hyperparameter changes.
+
+Step by hand with n (one transition) or e (one episode) to see exactly which update was made.
+Edit ε, γ, α or the learning rate while it trains: type digits and press enter, or use [ and ]
+(or up/down) on a field; escape leaves the field. ctrl+p opens the command palette (themes too).
+"""
+
+
+class HelpScreen(ModalScreen[None]):
+    BINDINGS = [Binding("escape,question_mark,q", "dismiss", "close")]
+
+    def __init__(self, keys: Iterable[tuple[str, str]]) -> None:
+        super().__init__()
+        self.keys = list(keys)
+
+    def compose(self) -> ComposeResult:
+        table = Text()
+        for key, description in self.keys:
+            table.append(f"{key:>10}  ", "bold")
+            table.append(description + "\n")
+        with Vertical(id="help-box", classes="dialog"):
+            yield Label("rlplay: keys", classes="dialog-title")
+            yield Static(table)
+            yield Static(HELP, id="help-text")
+            yield Label("escape closes", classes="dialog-hint")
+
+
+class PathPrompt(ModalScreen[str | None]):
+    """Ask for a file path; enter returns it, escape returns None."""
+
+    BINDINGS = [Binding("escape", "dismiss(None)", "cancel")]
+
+    def __init__(self, title: str, default: str) -> None:
+        super().__init__()
+        self.title_text, self.default = title, default
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog"):
+            yield Label(self.title_text, classes="dialog-title")
+            yield Input(self.default, id="path")
+            yield Label("enter to confirm · escape to cancel", classes="dialog-hint")
+
+    @on(Input.Submitted, "#path")
+    def _done(self, event: Input.Submitted) -> None:
+        self.dismiss(event.value.strip() or None)
+
+
+class ScenePicker(ModalScreen[str | None]):
+    """Choose a bundled scene, or type the path of a scene file."""
+
+    BINDINGS = [Binding("escape", "dismiss(None)", "cancel")]
+
+    def __init__(self, scenes: list[tuple[str, str]], current: str) -> None:
+        super().__init__()
+        self.scenes, self.current = scenes, current
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog"):
+            yield Label("Change scene", classes="dialog-title")
+            options = [Option(Text.assemble((f"{name:<14}", "bold"), title), id=name) for name, title in self.scenes]
+            yield OptionList(*options, id="scenes")
+            yield Input(placeholder="or a scene file: path/to/scene.toml", id="scene-path")
+            yield Label("enter to open · escape to cancel", classes="dialog-hint")
+
+    def on_mount(self) -> None:
+        options = self.query_one(OptionList)
+        names = [name for name, _ in self.scenes]
+        if self.current in names:
+            options.highlighted = names.index(self.current)
+        options.focus()
+
+    @on(OptionList.OptionSelected, "#scenes")
+    def _picked(self, event: OptionList.OptionSelected) -> None:
+        self.dismiss(event.option.id)
+
+    @on(Input.Submitted, "#scene-path")
+    def _typed(self, event: Input.Submitted) -> None:
+        self.dismiss(event.value.strip() or None)

@@ -1,0 +1,285 @@
+"""The main screen: world, returns, agent settings, values and the last step, around one session.
+
+It polls ``engine.session.snapshot`` on a timer and hands each panel the snapshot; panels compare
+their own inputs and repaint only when those changed. A new session (reset, scene, algorithm,
+load) recomposes the screen.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, ScrollableContainer, Vertical
+from textual.screen import Screen
+from textual.widgets import Footer, Header
+
+from rlplay.core import agents
+from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.params import specs
+from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
+from rlplay.tui.widgets.cartpole_view import CartPoleView, ObservationView
+from rlplay.tui.widgets.grid_view import GridView
+from rlplay.tui.widgets.inspector import StepInspector
+from rlplay.tui.widgets.qtable import CurrentValues, QTable
+from rlplay.tui.widgets.reward_plot import RewardPlot
+from rlplay.tui.widgets.status_bar import StatusBar
+
+if TYPE_CHECKING:
+    from rlplay.core.session import Session, Snapshot
+    from rlplay.tui.app import RlplayApp
+
+PLOT_PERIOD = 0.25  # seconds between plot redraws while training: plotext is the dearest panel
+CARTPOLE_LABELS = ("x", "ẋ", "θ", "θ̇")
+
+
+def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
+    # priority: the key works even when a hyperparameter field has focus.
+    return Binding(key, action, description, show=show, priority=True)
+
+
+def state_labeller(session: "Session"):
+    """How a state is named on screen: (row,col) on grids, the bin index or numbers otherwise."""
+    env = session.env
+    if isinstance(env, GridWorld):
+        ncols = env.ncols
+        return lambda s: f"{int(s) // ncols},{int(s) % ncols}"
+
+    def label(s: Any) -> str:
+        if isinstance(s, np.ndarray):
+            return "[" + " ".join(f"{v:+.2f}" for v in np.ravel(s)[:4]) + ("…]" if s.size > 4 else "]")
+        return str(s)
+    return label
+
+
+# gymnasium envs name their actions only in their docs.
+KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1")}
+
+
+def action_names(session: "Session") -> tuple[str, ...]:
+    names = session.world.action_names
+    env_id = getattr(session.scene.env, "id", "")
+    for prefix, known in KNOWN_ACTIONS.items():
+        if env_id.startswith(prefix) and len(known) == len(names):
+            return known
+    return names
+
+
+class MainScreen(Screen):
+    BINDINGS = [
+        _key("space", "toggle_training", "train/pause"),
+        _key("n", "hand_step", "step"),
+        _key("e", "hand_episode", "episode"),
+        _key("r", "reset", "reset"),
+        _key("plus,equals_sign", "speed(1)", "faster"),
+        _key("minus", "speed(-1)", "slower"),
+        _key("v", "toggle('show_values')", "values"),
+        _key("p", "toggle('show_policy')", "arrows"),
+        _key("t", "toggle('show_trail')", "trail", show=False),
+        _key("s", "save", "save"),
+        _key("l", "load", "load"),
+        _key("c", "change_scene", "scene"),
+        _key("a", "choose_algorithm", "algorithm", show=False),
+        _key("question_mark", "help", "help"),
+        _key("q", "quit", "quit"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.show_values = True
+        self.show_policy = True
+        self.show_trail = True
+        self._version = -1
+        self._was_running = False
+        self._last_plot = 0.0
+        self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
+        self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
+
+    @property
+    def rl_app(self) -> "RlplayApp":
+        return self.app  # type: ignore[return-value]
+
+    # --- layout ----------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        session = self.rl_app.engine.session
+        self.session = session
+        self._version = -1
+        scene, env = session.scene, session.env
+        labeller = state_labeller(session)
+        yield Header()
+        yield StatusBar(id="status")
+        with Horizontal(id="body"):
+            with Vertical(id="left"):
+                with ScrollableContainer(id="world") as world:
+                    world.border_title = scene.title
+                    if isinstance(env, GridWorld):
+                        grid = GridView(env, id="grid")
+                        grid.show_values, grid.show_policy, grid.show_trail = self.show_values, self.show_policy, self.show_trail
+                        yield grid
+                    elif scene.env.id.startswith("CartPole"):
+                        yield CartPoleView(id="cartpole")
+                        self._obs_labels = CARTPOLE_LABELS
+                    else:
+                        yield ObservationView(id="observation")
+                plot = RewardPlot(solved=scene.solved, id="plot")
+                plot.border_title = "Returns"
+                yield plot
+            with Vertical(id="right"):
+                cls = agents.agent_class(session.algo)
+                panel = AgentPanel(session.algo, self.rl_app.algorithms_for(scene), specs(cls.Config),
+                                   session.snapshot.hyperparameters, id="agent")
+                panel.border_title = "Agent"
+                yield panel
+                names = action_names(session)
+                if session.snapshot.view.q_table is not None:
+                    values = QTable(names, labeller, id="values")
+                    values.border_title = "Q-table"
+                else:
+                    values = CurrentValues(names, id="values")
+                    values.border_title = "Values"
+                yield values
+                inspector = StepInspector(names, labeller, id="inspector")
+                inspector.border_title = "Last step"
+                yield inspector
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.set_interval(1 / self.rl_app.poll_hz, self.poll)
+        self.poll()
+
+    def on_resize(self) -> None:
+        self.set_class(self.size.width >= 110, "-wide")
+
+    def on_screen_resume(self) -> None:
+        self.poll()
+
+    # --- drawing ---------------------------------------------------------------------------
+    def poll(self, force: bool = False) -> None:
+        """Show the latest snapshot; each panel repaints only if its own inputs changed."""
+        app = self.rl_app
+        session = app.engine.session
+        if session is not self.session:
+            return  # a new session: the SessionChanged message recomposes the screen
+        snap: Snapshot = session.snapshot
+        running = app.engine.training
+        if snap.version == self._version and running == self._was_running and not force:
+            return
+        self._version, self._was_running = snap.version, running
+        self.redraws.append(time.perf_counter())
+        status = self.query_one(StatusBar)
+        status.running, status.speed = running, app.speed
+        status.show(snap)
+        for widget in self.query("#grid, #cartpole, #observation"):
+            widget.show(snap)  # type: ignore[attr-defined]
+        self.query_one(AgentPanel).show(snap.hyperparameters)
+        values = self.query_one("#values")
+        if isinstance(values, QTable):
+            values.show(snap.view.q_table, int(snap.obs) if np.ndim(snap.obs) == 0 else None)
+        else:
+            values.show(snap.view)  # type: ignore[attr-defined]
+        self.query_one(StepInspector).show(snap.last_step)
+        now = time.monotonic()
+        if not running or now - self._last_plot >= PLOT_PERIOD:
+            if self.query_one(RewardPlot).show(snap.history, snap.markers):
+                self._last_plot = now
+
+    # --- actions ---------------------------------------------------------------------------
+    def _acted(self) -> None:
+        self.last_action_at = time.perf_counter()
+
+    def action_toggle_training(self) -> None:
+        self._acted()
+        self.rl_app.toggle_training()
+        self.poll(force=True)
+
+    def action_hand_step(self) -> None:
+        self._acted()
+        self.rl_app.hand("step")
+
+    def action_hand_episode(self) -> None:
+        self._acted()
+        self.rl_app.hand("episode")
+
+    def action_reset(self) -> None:
+        self._acted()
+        self.rl_app.reset_agent()
+
+    def action_speed(self, direction: int) -> None:
+        self._acted()
+        self.rl_app.change_speed(direction)
+        self.poll(force=True)
+
+    def action_toggle(self, name: str) -> None:
+        self._acted()
+        setattr(self, name, not getattr(self, name))
+        for grid in self.query(GridView):
+            setattr(grid, name, getattr(self, name))
+        if not self.query(GridView):
+            self.notify("values and arrows are drawn on grid worlds", timeout=2)
+
+    def action_save(self) -> None:
+        self._acted()
+        self.rl_app.ask_save()
+
+    def action_load(self) -> None:
+        self._acted()
+        self.rl_app.ask_load()
+
+    def action_change_scene(self) -> None:
+        self._acted()
+        self.rl_app.ask_scene()
+
+    def action_choose_algorithm(self) -> None:
+        self._acted()
+        select = self.query_one("#algo")
+        select.focus()
+        select.action_show_overlay()  # type: ignore[attr-defined]
+
+    def action_help(self) -> None:
+        self._acted()
+        self.rl_app.show_help()
+
+    async def action_quit(self) -> None:
+        self._acted()
+        await self.rl_app.action_quit()
+
+    # --- messages from the panels ----------------------------------------------------------
+    @on(HyperInput.Submitted)
+    def _typed(self, event: HyperInput.Submitted) -> None:
+        field = event.input
+        if isinstance(field, HyperInput):
+            self._set(field, event.value)
+
+    @on(HyperInput.Nudge)
+    def _nudge(self, event: HyperInput.Nudge) -> None:
+        field = event.field
+        current = self.session.snapshot.hyperparameters.get(field.param)
+        if isinstance(current, (int, float)):
+            self._set(field, nudged(current, field.spec, event.up))
+
+    def _set(self, field: HyperInput, value: Any) -> None:
+        from rlplay.core.errors import HyperparameterError
+
+        panel = self.query_one(AgentPanel)
+        try:
+            applied = self.session.set_hyperparameter(field.param, value)
+        except HyperparameterError as exc:
+            message = f"{field.param}: {exc.message}"
+            panel.show_error(message)
+            self.notify(message, title="Refused", severity="error", timeout=4)
+            old = self.session.snapshot.hyperparameters.get(field.param)
+            field.value = f"{old:.6g}" if isinstance(old, float) else str(old)
+            return
+        panel.show_error("")
+        field.value = f"{applied:.6g}" if isinstance(applied, float) else str(applied)
+        if not self.rl_app.engine.training:
+            self.rl_app.publish_soon()
+
+    @on(AgentPanel.AlgorithmChosen)
+    def _algorithm(self, event: AgentPanel.AlgorithmChosen) -> None:
+        self.rl_app.switch_algorithm(event.algo)

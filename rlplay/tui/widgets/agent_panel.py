@@ -1,0 +1,146 @@
+"""The agent panel: the algorithm chooser and one editable field per live hyperparameter.
+
+Fields come from the agent's config dataclass (``specs``), so a new agent's settings show up
+without touching this file. Fields accept digits and ``.`` only: every letter (and ``+``/``-``)
+stays a command key of the app, whatever has focus.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.message import Message
+from textual.widgets import Input, Label, Select, Static
+
+from rlplay.core.params import ParamSpec
+
+SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min", "epsilon_decay": "ε decay",
+           "lr": "lr", "learning_rate": "lr", "theta": "θ"}
+
+
+def label_for(name: str) -> str:
+    return SYMBOLS.get(name, name.replace("_", " "))
+
+
+def show_value(value: Any) -> str:
+    return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def nudged(value: float, spec: ParamSpec, up: bool) -> float:
+    """A step up or down that suits the setting: fine near 1 for γ-like values, ×2 for rates."""
+    if spec.type is int:
+        new: float = value + (1 if up else -1)
+    elif spec.low == 0.0 and spec.high == 1.0:
+        step = 0.01 if (value >= 0.9 if up else value > 0.9) else 0.05
+        new = round(value + (step if up else -step), 6)
+    else:
+        new = value * 2 if up else value / 2
+        if new == 0 and up:
+            new = 1e-3
+    if spec.high is not None:
+        new = min(new, spec.high)
+    if spec.low is not None:
+        if new < spec.low or (spec.low_open and new <= spec.low):
+            return value
+    return new
+
+
+class HyperInput(Input):
+    """A number field; ``[``/``]`` or up/down nudge it, enter applies it, escape leaves it."""
+
+    BINDINGS = [
+        Binding("left_square_bracket,down", "nudge(False)", "less", show=False),
+        Binding("right_square_bracket,up", "nudge(True)", "more", show=False),
+        Binding("escape", "leave", "leave field", show=False),
+    ]
+
+    class Nudge(Message):
+        def __init__(self, field: "HyperInput", up: bool) -> None:
+            super().__init__()
+            self.field, self.up = field, up
+
+    def __init__(self, name: str, spec: ParamSpec, value: Any, **kwargs: Any) -> None:
+        super().__init__(show_value(value), restrict=r"[0-9.]*", compact=True, id=f"hp-{name}",
+                         select_on_focus=True, **kwargs)
+        self.param = name
+        self.spec = spec
+        self.tooltip = f"{spec.doc}\n{spec.describe()}"
+
+    def action_nudge(self, up: bool) -> None:
+        self.post_message(self.Nudge(self, up))
+
+    def action_leave(self) -> None:
+        self.screen.set_focus(None)
+
+
+class HyperField(Horizontal):
+    DEFAULT_CSS = """
+    HyperField { height: 1; }
+    HyperField > Label { width: 9; color: $text-muted; }
+    HyperField > HyperInput { width: 1fr; }
+    """
+
+    def __init__(self, name: str, spec: ParamSpec, value: Any) -> None:
+        super().__init__()
+        self.param, self.spec, self.value = name, spec, value
+        self.input = HyperInput(name, spec, value)
+
+    def compose(self) -> ComposeResult:
+        yield Label(label_for(self.param))
+        yield self.input
+
+    def show(self, value: Any) -> None:
+        """The live value (ε decays while training); left alone while someone is typing."""
+        if value != self.value or not self.input.has_focus:
+            self.value = value
+            if not self.input.has_focus and self.input.value != show_value(value):
+                self.input.value = show_value(value)
+
+
+class AgentPanel(Vertical):
+    """Algorithm chooser and hyperparameters of the session it was built for."""
+
+    DEFAULT_CSS = """
+    AgentPanel { height: auto; }
+    AgentPanel > #algo { width: 1fr; margin-bottom: 1; }
+    AgentPanel > #hp-error { color: $error; height: auto; display: none; }
+    AgentPanel > #hp-error.-shown { display: block; }
+    """
+
+    class AlgorithmChosen(Message):
+        def __init__(self, algo: str) -> None:
+            super().__init__()
+            self.algo = algo
+
+    def __init__(self, algo: str, algorithms: list[str], specs: Mapping[str, ParamSpec],
+                 values: Mapping[str, Any], **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.algo = algo
+        self.algorithms = algorithms
+        self.fields = {name: HyperField(name, spec, values.get(name)) for name, spec in specs.items()
+                       if spec.live and spec.type in (int, float) and not spec.choices}
+
+    def compose(self) -> ComposeResult:
+        yield Select([(a, a) for a in self.algorithms], value=self.algo, allow_blank=False, compact=True, id="algo")
+        yield from self.fields.values()
+        yield Static("", id="hp-error")
+
+    def show(self, hyperparameters: Mapping[str, Any]) -> None:
+        for name, field in self.fields.items():
+            if name in hyperparameters:
+                field.show(hyperparameters[name])
+
+    def show_error(self, message: str) -> None:
+        error = self.query_one("#hp-error", Static)
+        error.update(message)
+        error.set_class(bool(message), "-shown")
+
+    @on(Select.Changed, "#algo")
+    def _chosen(self, event: Select.Changed) -> None:
+        event.stop()
+        if event.value != self.algo and isinstance(event.value, str):
+            self.post_message(self.AlgorithmChosen(event.value))

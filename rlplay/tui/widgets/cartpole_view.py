@@ -1,0 +1,107 @@
+"""CartPole drawn from its observation (track, cart, pole at its real angle), and a plain
+labelled-numbers view for any other gymnasium observation."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+from rich.text import Text
+from textual.widget import Widget
+
+from rlplay.tui.widgets.palette import fmt
+
+X_LIMIT = 2.4  # CartPole ends when |x| passes this
+POLE_CELLS = 7  # pole length in rows (a cell is about twice as tall as it is wide)
+
+
+def raw_observation(snap: Any) -> np.ndarray | None:
+    """The env's real observation: the discretiser's input for tabular agents, else obs itself."""
+    raw = snap.extra.get("raw_obs") if snap.extra else None
+    if raw is None and isinstance(snap.obs, np.ndarray):
+        raw = snap.obs
+    return None if raw is None else np.asarray(raw, dtype=np.float64)
+
+
+class CartPoleView(Widget):
+    DEFAULT_CSS = """
+    CartPoleView { width: 1fr; height: auto; min-height: 12; }
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._obs: tuple[float, ...] | None = None
+
+    def show(self, snap: Any) -> None:
+        raw = raw_observation(snap)
+        obs = None if raw is None else tuple(float(v) for v in raw[:4])
+        if obs != self._obs:
+            self._obs = obs
+            self.refresh()
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return POLE_CELLS + 5
+
+    def render(self) -> Text:
+        width = max(self.size.width, 20)
+        height = POLE_CELLS + 3  # pole rows, cart row, track row, margin
+        canvas = [[" "] * width for _ in range(height)]
+        styles: dict[tuple[int, int], str] = {}
+        if self._obs is None:
+            return Text("no observation yet", style="dim")
+        x, x_dot, theta, theta_dot = self._obs
+        track_row, cart_row = height - 1, height - 2
+        for c in range(width):
+            canvas[track_row][c] = "─"
+        # Track ends (|x| = 2.4) marked; the cart's centre is placed proportionally between them.
+        left, right = 2, width - 3
+        canvas[track_row][left], canvas[track_row][right] = "┴", "┴"
+        centre = round(left + (min(max(x, -X_LIMIT), X_LIMIT) + X_LIMIT) / (2 * X_LIMIT) * (right - left))
+        for c in range(centre - 2, centre + 3):
+            if 0 <= c < width:
+                canvas[cart_row][c] = "█"
+                styles[(cart_row, c)] = "bold rgb(120,170,255)"
+        # The pole: from the cart's top, at angle θ from vertical (positive leans right).
+        for i in range(1, POLE_CELLS * 4 + 1):
+            r = i / 4
+            row = cart_row - 1 - round(r * math.cos(theta)) + 0
+            col = centre + round(2 * r * math.sin(theta))  # ×2: cells are twice as tall as wide
+            if 0 <= row < cart_row and 0 <= col < width:
+                canvas[row][col] = "●" if i == POLE_CELLS * 4 else "█"
+                styles[(row, col)] = "bold rgb(255,200,80)"
+        text = Text(no_wrap=True, overflow="crop")
+        for r, line in enumerate(canvas):
+            for c, ch in enumerate(line):
+                text.append(ch, styles.get((r, c), "dim" if r == track_row else ""))
+            text.append("\n")
+        text.append(f"x {x:+.3f}   ẋ {x_dot:+.3f}   θ {math.degrees(theta):+.2f}°   θ̇ {theta_dot:+.3f}")
+        return text
+
+
+class ObservationView(Widget):
+    """An observation as labelled numbers (envs without a drawing of their own)."""
+
+    DEFAULT_CSS = """
+    ObservationView { width: 1fr; height: auto; }
+    """
+
+    def __init__(self, labels: Sequence[str] = (), **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.labels = tuple(labels)
+        self._obs: tuple | None = None
+
+    def show(self, snap: Any) -> None:
+        raw = raw_observation(snap)
+        obs = tuple(np.ravel(raw).tolist()) if raw is not None else (snap.obs,)
+        if obs != self._obs:
+            self._obs = obs
+            self.refresh(layout=True)
+
+    def render(self) -> Text:
+        text = Text()
+        for i, value in enumerate(self._obs or ()):
+            label = self.labels[i] if i < len(self.labels) else f"obs[{i}]"
+            text.append(f"{label:>10} ", "dim")
+            text.append((fmt(float(value), 10) if isinstance(value, (int, float)) else str(value)) + "\n")
+        return text

@@ -1,0 +1,147 @@
+"""The grid world drawn in text: cells tinted by value, greedy arrows, the trail and the agent."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from rich.style import Style
+from rich.text import Text
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from rlplay.core.envs.gridworld import GridWorld
+from rlplay.tui.widgets.palette import fmt, scale_styles, value_colour
+
+ARROWS = {"up": "↑", "right": "→", "down": "↓", "left": "←"}
+GLYPHS = {"wall": "█", "start": "S", "goal": "G", "hole": "H", "cliff": "C", "floor": " "}
+FIXED = {  # cells whose colour says what they are, not their value
+    "goal": Style(color="black", bgcolor="rgb(90,200,110)", bold=True),
+    "hole": Style(color="white", bgcolor="rgb(25,25,70)", bold=True),
+    "cliff": Style(color="white", bgcolor="rgb(110,20,20)", bold=True),
+}
+WALL = Style(color="rgb(120,120,120)")
+PLAIN = Style(bgcolor="rgb(45,45,60)")
+AGENT = Style(color="rgb(255,220,60)", bold=True)
+TRAIL = Style(color="rgb(240,200,90)")
+ARROW = Style(color="rgb(220,220,230)")
+
+
+class GridView(Widget):
+    """A grid world; call :meth:`show` with each new snapshot, it redraws only on change."""
+
+    DEFAULT_CSS = """
+    GridView { width: auto; height: auto; }
+    """
+
+    show_values: reactive[bool] = reactive(True)
+    show_policy: reactive[bool] = reactive(True)
+    show_trail: reactive[bool] = reactive(True)
+
+    def __init__(self, env: GridWorld, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.env = env
+        self.kinds = env.kinds.ravel().tolist()
+        self.arrows = [ARROWS.get(name, "?") for name in env.action_names]
+        self._key: tuple | None = None
+        self._agent: int | None = None
+        self._values: np.ndarray | None = None
+        self._greedy: np.ndarray | None = None
+        self._trail: frozenset[int] = frozenset()
+
+    def show(self, snap: Any) -> None:
+        view = snap.view
+        values = None if view.values is None else np.asarray(view.values, dtype=np.float64)
+        key = (snap.obs, snap.trail, None if values is None else values.tobytes(),
+               None if view.greedy is None else np.asarray(view.greedy).tobytes())
+        if key == self._key:
+            return
+        self._key = key
+        self._agent = int(snap.obs)
+        self._values, self._greedy = values, view.greedy
+        self._trail = frozenset(snap.trail)
+        self.refresh(layout=True)
+
+    def _cell_width(self) -> int:
+        room = self.parent.size.width if self.parent is not None else 80
+        for width in (3, 2, 1):
+            if self.env.ncols * width <= room:
+                return width
+        return 1
+
+    def get_content_width(self, container, viewport) -> int:
+        w = self._cell_width()
+        return max(self.env.ncols * w, *(line.cell_len for line in self._legend(w)))
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return self.env.nrows + len(self._legend(self._cell_width()))
+
+    def _range(self) -> tuple[float, float]:
+        v = self._values
+        if v is None:
+            return 0.0, 0.0
+        open_cells = [i for i, k in enumerate(self.kinds) if k in ("floor", "start")]
+        sel = v[open_cells] if open_cells else v
+        return float(sel.min()), float(sel.max())
+
+    def render(self) -> Text:
+        w = self._cell_width()
+        ncols = self.env.ncols
+        low, high = self._range()
+        tint = self.show_values and self._values is not None and high > low
+        text = Text(no_wrap=True, overflow="crop")
+        for s, kind in enumerate(self.kinds):
+            if s and s % ncols == 0:
+                text.append("\n")
+            if kind == "wall":
+                text.append("█" * w, WALL)
+                continue
+            style = FIXED.get(kind)
+            if style is None:
+                style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
+            glyph = GLYPHS[kind]
+            if s == self._agent:
+                glyph, style = "●", style + AGENT
+            elif kind in ("floor", "start"):
+                on_trail = self.show_trail and s in self._trail
+                if self.show_policy and self._greedy is not None and self._values is not None and high > low:
+                    glyph = self.arrows[int(self._greedy[s])]
+                    style = style + (TRAIL if on_trail else ARROW)
+                elif on_trail:
+                    glyph, style = "·" if kind == "floor" else glyph, style + TRAIL
+            text.append(glyph.center(w) if w > 1 else glyph, style)
+        for line in self._legend(w):
+            text.append("\n")
+            text.append(line)
+        return text
+
+    def _legend(self, w: int) -> list[Text]:
+        """What the colours mean: one line if it fits the map's width, else two."""
+        kinds = self._legend_line(w)
+        scale = Text(no_wrap=True, overflow="crop")
+        low, high = self._range()
+        if self.show_values and self._values is not None and high > low:
+            scale.append(f"{fmt(low)} ", "dim")
+            for style in scale_styles(low, high, 6):
+                scale.append(" ", style)
+            scale.append(f" {fmt(high)}", "dim")
+        else:
+            scale.append("values " + ("off" if not self.show_values else "all equal"), "dim")
+        room = max(self.env.ncols * w, 30)
+        if kinds.cell_len + 2 + scale.cell_len <= room:
+            return [Text.assemble(kinds, "  ", scale)]
+        return [kinds, scale]
+
+    def _legend_line(self, w: int) -> Text:
+        present = set(self.kinds)
+        line = Text(no_wrap=True, overflow="crop")
+        line.append("●", AGENT)
+        line.append(" agent ", "dim")
+        for kind in ("goal", "hole", "cliff"):
+            if kind in present:
+                line.append(GLYPHS[kind], FIXED[kind])
+                line.append(f" {kind} ", "dim")
+        if "wall" in present:
+            line.append("█", WALL)
+            line.append(" wall", "dim")
+        return line

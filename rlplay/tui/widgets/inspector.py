@@ -1,0 +1,68 @@
+"""The step inspector: the last hand step's transition and the update it caused, with the numbers."""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Sequence
+
+from rich.text import Text
+from textual.widget import Widget
+
+from rlplay.tui.widgets.palette import fmt
+
+
+class StepInspector(Widget):
+    DEFAULT_CSS = """
+    StepInspector { height: auto; }
+    """
+
+    def __init__(self, action_names: Sequence[str], state_label: Callable[[Any], str], **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.action_names = tuple(action_names)
+        self.state_label = state_label
+        self._step: Any = None
+
+    def show(self, step: Any) -> None:
+        if step is not self._step:
+            self._step = step
+            self.refresh(layout=True)
+
+    def _action(self, a: int | None) -> str:
+        if a is None:
+            return "–"
+        return self.action_names[a] if 0 <= a < len(self.action_names) else str(a)
+
+    def render(self) -> Text:
+        step = self._step
+        if step is None:
+            return Text("press n to take one step by hand and see its update", style="dim")
+        t, u = step.transition, step.update
+        text = Text(no_wrap=True, overflow="ellipsis")
+        text.append("s ", "dim").append(self.state_label(t.obs))
+        text.append("  a ", "dim").append(self._action(t.action))
+        text.append("  r ", "dim").append(fmt(t.reward))
+        text.append("  s′ ", "dim").append(self.state_label(t.next_obs))
+        if u.next_action is not None:
+            text.append("  a′ ", "dim").append(self._action(u.next_action))
+        text.append("\n")
+        if u.td_target is not None:
+            text.append("TD target ", "dim").append(fmt(u.td_target))
+            text.append("   TD error ", "dim").append(fmt(u.td_error))
+            text.append("\n")
+        if u.q_before is not None and u.q_after is not None:
+            name = "V(s)" if u.kind == "sweep" else "Q(s,a)"
+            text.append(f"{name} ", "dim").append(f"{fmt(u.q_before)} → {fmt(u.q_after)}", "bold")
+            if t.terminated:
+                text.append("   s′ is terminal", "red")
+            elif t.truncated:
+                text.append("   time limit", "yellow")
+            text.append("\n")
+        if u.loss is not None:
+            text.append("loss ", "dim").append(fmt(u.loss)).append("\n")
+        if u.kind == "stored" and not u.note:
+            text.append("stored in replay, no update yet\n", "dim")
+        if u.note:
+            text.append(u.note + "\n", "dim")
+        if step.episode is not None:
+            ep = step.episode
+            text.append(f"episode {ep.episode}: return {fmt(ep.ret)}, {ep.length} steps", "bold")
+        return text

@@ -1,0 +1,41 @@
+"""The colour scale for state values, shared by the grid view and its legend."""
+
+from __future__ import annotations
+
+from rich.color import Color
+from rich.style import Style
+
+# Low values red, middle dark, high values green: reads on dark and light themes alike.
+_LOW = (150, 40, 40)
+_MID = (45, 45, 60)
+_HIGH = (40, 140, 70)
+
+
+def _mix(a: tuple[int, int, int], b: tuple[int, int, int], t: float) -> Color:
+    return Color.from_rgb(*(round(x + (y - x) * t) for x, y in zip(a, b)))
+
+
+def value_colour(value: float, low: float, high: float) -> Color:
+    """Colour of ``value`` on a scale from ``low`` (red) to ``high`` (green)."""
+    if high - low < 1e-12:
+        return _mix(_MID, _MID, 0.0)
+    t = min(max((value - low) / (high - low), 0.0), 1.0)
+    return _mix(_LOW, _MID, t * 2) if t < 0.5 else _mix(_MID, _HIGH, t * 2 - 1)
+
+
+def scale_styles(low: float, high: float, n: int) -> list[Style]:
+    """``n`` background styles from low to high, for a legend bar."""
+    return [Style(bgcolor=value_colour(low + (high - low) * i / max(n - 1, 1), low, high)) for i in range(n)]
+
+
+def fmt(x: float | None, width: int = 0) -> str:
+    """A number, short: 3 significant figures for small values, none wasted for large ones."""
+    if x is None:
+        return "–".rjust(width)
+    if abs(x) >= 1000 or x == int(x) and abs(x) >= 10:
+        text = f"{x:.0f}"
+    elif abs(x) >= 100:
+        text = f"{x:.1f}"
+    else:
+        text = f"{x:.3g}" if abs(x) < 1e-3 and x != 0 else f"{x:.2f}"
+    return text.rjust(width)

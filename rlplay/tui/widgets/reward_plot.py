@@ -1,0 +1,60 @@
+"""Episode returns with a moving average, the scene's reference line, and hyperparameter-change markers.
+
+The session's history is already downsampled (at most ~2000 buckets whatever the run length),
+so a 100,000-episode run costs the same to draw as a 100-episode one.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from textual_plotext import PlotextPlot
+
+MAX_MARKERS = 8  # the latest few; more would hide the curve
+
+
+def moving_average(values: Sequence[float], window: int) -> list[float]:
+    out, total = [], 0.0
+    for i, v in enumerate(values):
+        total += v
+        if i >= window:
+            total -= values[i - window]
+        out.append(total / min(i + 1, window))
+    return out
+
+
+class RewardPlot(PlotextPlot):
+    DEFAULT_CSS = """
+    RewardPlot { height: 1fr; min-height: 6; }
+    """
+
+    def __init__(self, solved: float | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.solved = solved
+        self._key: tuple | None = None
+
+    def show(self, history: tuple[tuple[int, ...], tuple[float, ...]], markers: tuple[tuple[int, str], ...]) -> bool:
+        """Redraw if the data changed; returns whether it did."""
+        key = (history, markers)
+        if key == self._key:
+            return False
+        self._key = key
+        episodes, means = history
+        plt = self.plt
+        plt.clear_data()
+        plt.xlabel("episode")
+        if not episodes:
+            plt.title("returns: no episode finished yet")
+            self.refresh()
+            return True
+        plt.title("")
+        plt.plot(list(episodes), list(means), marker="braille")
+        window = max(2, len(means) // 10)
+        if len(means) >= 3:
+            plt.plot(list(episodes), moving_average(means, window), marker="braille")
+        if self.solved is not None:
+            plt.hline(self.solved, "green")
+        for episode, label in markers[-MAX_MARKERS:]:
+            plt.vline(max(episode, episodes[0]), "orange")
+        self.refresh()
+        return True
