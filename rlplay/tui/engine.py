@@ -38,6 +38,7 @@ class Engine:
         self._closed = threading.Event()
         self._on_error, self._on_session, self._on_done = on_error, on_session, on_done
         self.thread: threading.Thread | None = None
+        self.finished = threading.Event()  # set when the loop has returned (its thread is free)
 
     # --- asked for by the UI thread --------------------------------------------------------
     def submit(self, job: Job) -> Job:
@@ -72,11 +73,17 @@ class Engine:
         self._closed.set()
         self.pause()
         if self.thread is not None and self.thread is not threading.current_thread():
-            self.thread.join(timeout)
+            self.finished.wait(timeout)
 
     # --- the engine thread -----------------------------------------------------------------
     def loop(self, cancelled: Callable[[], bool]) -> None:
         self.thread = threading.current_thread()
+        try:
+            self._loop(cancelled)
+        finally:
+            self.finished.set()
+
+    def _loop(self, cancelled: Callable[[], bool]) -> None:
         finished = lambda: self._closed.is_set() or cancelled()  # noqa: E731
         while not finished():
             try:

@@ -70,6 +70,23 @@ class HyperInput(Input):
         self.spec = spec
         self.tooltip = f"{spec.doc}\n{spec.describe()}"
 
+    @staticmethod
+    def _typed(character: str | None) -> bool:
+        return character is not None and (character.isdigit() or character == ".")
+
+    def check_consume_key(self, key: str, character: str | None) -> bool:
+        # Only digits and "." are typed here; every other key stays with the app's bindings.
+        return self._typed(character)
+
+    async def _on_key(self, event) -> None:
+        if event.is_printable and not self._typed(event.character):
+            # Not part of a number: skip Input's handler so the key reaches the bindings ([ ] here).
+            event.prevent_default()
+
+    def on_mount(self) -> None:
+        if getattr(self.app, "deterministic", False):
+            self.cursor_blink = False  # snapshots must not depend on the blink phase
+
     def action_nudge(self, up: bool) -> None:
         self.post_message(self.Nudge(self, up))
 
