@@ -179,8 +179,8 @@ class RlplayApp(App):
         self.push_screen(ScenePicker(scenes, self.session.scene.name), lambda ref: ref and self.switch_scene(ref))
 
     def show_help(self) -> None:
-        keys = [(b.key.replace("question_mark", "?").replace("plus,equals_sign", "+").replace("left_square_bracket", "["), b.description)
-                for b in MainScreen.BINDINGS]
+        names = {"question_mark": "?", "plus,equals_sign": "+", "minus": "-"}
+        keys = [(names.get(b.key, b.key), b.description) for b in MainScreen.BINDINGS]
         keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
         self.push_screen(HelpScreen(keys))
 

@@ -13,15 +13,15 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Label, OptionList, Static
 from textual.widgets.option_list import Option
 
-HELP = """\
-Press space and watch the agent learn: the grid shows each cell's value (red low, green high)
-and the greedy action as an arrow; the plot shows episode returns and their moving average,
-the green line is the scene's "solved" level and orange lines mark hyperparameter changes.
-
-Step by hand with n (one transition) or e (one episode) to see exactly which update was made.
-Edit ε, γ, α or the learning rate while it trains: type digits and press enter, or use [ and ]
-(or up/down) on a field; escape leaves the field. ctrl+p opens the command palette (themes too).
-"""
+HELP = (
+    "Press space and watch the agent learn: each cell is tinted by its value (red low, green high) "
+    "and shows its greedy action as an arrow. The plot shows episode returns with their moving "
+    "average; the green line is the scene's solved level, orange lines mark hyperparameter changes.\n\n"
+    "Step by hand with n (one transition) or e (one episode) to see exactly which update was made. "
+    "Edit ε, γ, α or the learning rate while it trains: type digits and press enter, or nudge a "
+    "field with [ and ] (or up/down); escape leaves the field. ctrl+p opens the command palette, "
+    "themes included."
+)
 
 
 class HelpScreen(ModalScreen[None]):
@@ -33,13 +33,16 @@ class HelpScreen(ModalScreen[None]):
 
     def compose(self) -> ComposeResult:
         table = Text()
-        for key, description in self.keys:
-            table.append(f"{key:>10}  ", "bold")
-            table.append(description + "\n")
+        half = (len(self.keys) + 1) // 2
+        for left, right in zip(self.keys[:half], self.keys[half:] + [("", "")]):
+            for key, description in (left, right):
+                table.append(f"{key:>8}  ", "bold")
+                table.append(f"{description:<34}")
+            table.append("\n")
         with Vertical(id="help-box", classes="dialog"):
             yield Label("rlplay: keys", classes="dialog-title")
             yield Static(table)
-            yield Static(HELP, id="help-text")
+            yield Static(HELP, id="help-text", markup=False)
             yield Label("escape closes", classes="dialog-hint")
 
 

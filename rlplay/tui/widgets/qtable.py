@@ -53,11 +53,14 @@ class QTable(ScrollView):
         self.refresh()
 
     def _keep_in_view(self, state: int) -> None:
-        top = self.scroll_offset.y
+        # Centred, a pure function of the state and the height: which states a poll happened to
+        # see on the way must not change the picture. No animation: states change faster.
         visible = max(self.size.height - 1, 1)
-        if not top <= state < top + visible:
-            # Without animation: during training the state changes faster than an animation runs.
-            self.scroll_to(y=max(0, state - visible // 2), animate=False, immediate=True, force=True)
+        self.scroll_to(y=max(0, state - visible // 2), animate=False, immediate=True, force=True)
+
+    def on_resize(self) -> None:
+        if self.current is not None:
+            self._keep_in_view(self.current)
 
     def render_line(self, y: int) -> Strip:
         width = self.size.width

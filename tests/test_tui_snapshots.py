@@ -1,0 +1,78 @@
+"""Screenshots of the app, compared with the SVGs in tests/__snapshots__/.
+
+Every app is seeded with training off and driven by hand steps, so the pictures are the same on
+any machine and under any load. Update them with ``pytest --snapshot-update`` after a deliberate
+change, and look at the report before committing.
+"""
+
+from __future__ import annotations
+
+from tui_support import make_app
+
+WIDE = (120, 36)
+SMALL = (80, 24)
+
+
+def keys(*pressed: str):
+    """A run_before that presses keys and waits until the engine has done every job they queued."""
+
+    async def run_before(pilot) -> None:
+        await pilot.pause()
+        for key in pressed:
+            await pilot.press(key)
+            await pilot.app.settle()
+        await pilot.pause()
+
+    return run_before
+
+
+def test_default_scene_on_open(snap_compare):
+    assert snap_compare(make_app("gridworld"), terminal_size=WIDE, run_before=keys())
+
+
+def test_after_three_steps_and_an_episode(snap_compare):
+    assert snap_compare(make_app("gridworld"), terminal_size=WIDE, run_before=keys("n", "n", "n", "e"))
+
+
+def test_step_inspector_after_a_sarsa_step(snap_compare):
+    # The cliff's preset is SARSA: the inspector shows a′ and the TD target built from it.
+    assert snap_compare(make_app("cliff"), terminal_size=WIDE, run_before=keys("n", "n"))
+
+
+def test_cliff_values_and_arrows_after_hand_episodes(snap_compare):
+    assert snap_compare(make_app("cliff"), terminal_size=WIDE, run_before=keys(*["e"] * 25))
+
+
+def test_cliff_with_values_and_arrows_off(snap_compare):
+    assert snap_compare(make_app("cliff"), terminal_size=WIDE, run_before=keys(*["e"] * 5, "v", "p"))
+
+
+def test_frozenlake(snap_compare):
+    assert snap_compare(make_app("frozenlake"), terminal_size=WIDE, run_before=keys("e", "e", "n"))
+
+
+def test_cartpole_tabular(snap_compare):
+    assert snap_compare(make_app("cartpole"), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
+
+
+def test_help_screen(snap_compare):
+    assert snap_compare(make_app("gridworld"), terminal_size=WIDE, run_before=keys("question_mark"))
+
+
+def test_rejected_hyperparameter_value(snap_compare):
+    async def run_before(pilot) -> None:
+        await pilot.pause()
+        pilot.app.screen.query_one("#hp-epsilon").focus()
+        await pilot.press("end", *["backspace"] * 8, "1", ".", "5", "enter")
+        await pilot.pause()
+
+    assert snap_compare(make_app("gridworld"), terminal_size=WIDE, run_before=run_before)
+
+
+def test_small_terminal_layout(snap_compare):
+    assert snap_compare(make_app("gridworld"), terminal_size=SMALL, run_before=keys("n", "n", "e"))
+
+
+def test_small_terminal_maze(snap_compare):
+    # The largest bundled grid (9×19) still fits whole at 80×24.
+    assert snap_compare(make_app("maze"), terminal_size=SMALL, run_before=keys("e"))
