@@ -1,0 +1,202 @@
+"""The ``rlplay`` command: the playground (default), and headless train / eval / scenes / check.
+
+Heavy modules (the engine, rich, Textual, torch) are imported inside the commands, so
+``rlplay --help`` stays instant.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+HYPER_FLAGS = ("epsilon", "gamma", "alpha", "lr")
+
+
+def _add_hyper_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--algo", metavar="NAME", help="algorithm (default: the scene's preset)")
+    p.add_argument("--seed", type=int, metavar="N", help="random seed (default: the scene's)")
+    p.add_argument("--epsilon", metavar="X", help="exploration rate ε")
+    p.add_argument("--gamma", metavar="X", help="discount factor γ")
+    p.add_argument("--alpha", metavar="X", help="step size α (tabular)")
+    p.add_argument("--lr", metavar="X", help="learning rate (deep agents)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="any other hyperparameter; repeatable")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="rlplay", description="A reinforcement-learning playground in the terminal.",
+        epilog="Run `rlplay` alone to open the playground on the default scene.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    play = sub.add_parser("play", help="open the playground (the default command)")
+    play.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: gridworld)")
+    play.add_argument("--load", metavar="FILE", help="open a saved agent")
+    _add_hyper_flags(play)
+
+    train = sub.add_parser("train", help="train headless and report", description=(
+        "Train headless. Stops at whichever of --episodes/--steps comes first; with neither, "
+        "the scene's budget. Then evaluates the greedy policy."))
+    train.add_argument("scene", help="bundled scene name or a .toml file")
+    train.add_argument("--episodes", type=int, metavar="N", help="episodes to train")
+    train.add_argument("--steps", type=int, metavar="N", help="env steps to train")
+    _add_hyper_flags(train)
+    train.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes afterwards (default: the scene's, usually 10; 0 skips)")
+    train.add_argument("--metrics", metavar="FILE.jsonl", help="write one JSON object per episode")
+    train.add_argument("--save", metavar="FILE", help="save the trained agent")
+    train.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
+    train.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
+    ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")
+    ev.add_argument("--episodes", type=int, default=None, metavar="N", help="evaluation episodes (default: the scene's)")
+    ev.add_argument("--seed", type=int, metavar="N", help="evaluation seed")
+    ev.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
+
+    sub.add_parser("scenes", help="list the bundled scenes")
+    check = sub.add_parser("check", help="validate scene files")
+    check.add_argument("scenes", nargs="+", metavar="SCENE")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    from rlplay.core.errors import RlplayError
+
+    command = args.command or "play"
+    try:
+        if command == "play" and args.command is None:
+            args = build_parser().parse_args(["play", *(argv if argv is not None else sys.argv[1:])])
+        return COMMANDS[command](args)
+    except RlplayError as exc:
+        print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+
+
+# --- shared -------------------------------------------------------------------------------
+def _overrides(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
+    """Hyperparameter values from flags: name -> (flag as typed, value)."""
+    from rlplay.core.errors import RlplayError
+
+    out: dict[str, tuple[str, Any]] = {}
+    for name in HYPER_FLAGS:
+        value = getattr(args, name, None)
+        if value is not None:
+            out[name] = (f"--{name}", value)
+    for item in args.set:
+        name, eq, value = item.partition("=")
+        if not eq or not name.strip():
+            raise RlplayError(f"--set {item}: expected NAME=VALUE, e.g. --set epsilon_decay=0.99")
+        out[name.strip().replace("-", "_")] = (f"--set {name.strip()}", value)
+    return out
+
+
+def make_session(scene_ref: str, args: argparse.Namespace):
+    """Load and validate a scene and build a session with the flags applied; RlplayError on bad input."""
+    from rlplay.core import agents
+    from rlplay.core.errors import HyperparameterError, RlplayError
+    from rlplay.core.params import specs
+    from rlplay.core.scenes import load_scene
+    from rlplay.core.session import Session
+
+    scene = load_scene(scene_ref)
+    algo = args.algo or scene.algo
+    if algo not in agents.ALGORITHMS:
+        raise RlplayError(f"--algo: unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+    problem = agents.fit_problem(algo, scene)
+    if problem:
+        raise RlplayError(f"--algo: {problem}")
+    overrides = _overrides(args)
+    known = specs(agents.agent_class(algo).Config)
+    params = {}
+    for name, (flag, value) in overrides.items():
+        if name not in known:
+            raise RlplayError(f"{flag}: {algo} has no setting {name!r}; expected one of {', '.join(known)}")
+        try:
+            params[name] = known[name].coerce(name, value)
+        except HyperparameterError as exc:
+            raise RlplayError(f"{flag}: {exc.message}") from None
+    try:
+        return Session(scene, algo=algo, params=params, seed=args.seed)
+    except HyperparameterError as exc:
+        raise RlplayError(f"{scene.source}: {exc}") from None
+
+
+# --- commands -----------------------------------------------------------------------------
+def cmd_play(args: argparse.Namespace) -> int:
+    from rlplay.core.session import Session
+
+    if args.load:
+        session = Session.load(args.load)
+    else:
+        session = make_session(args.scene or "gridworld", args)
+    try:
+        from rlplay.tui.app import RlplayApp
+    except ImportError:  # the playground ships with the TUI package; until then, say so plainly
+        print("The playground is not installed in this build; use `rlplay train`. See `rlplay --help`.", file=sys.stderr)
+        return 1
+    RlplayApp(session).run()
+    return 0
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from rlplay.cli_train import train
+
+    return train(args, make_session(args.scene, args))
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    import json
+
+    from rlplay.core.session import Session
+
+    session = Session.load(args.file)
+    n = session.scene.eval_episodes if args.episodes is None else args.episodes
+    returns = session.evaluate(n, seed=args.seed)
+    mean = sum(returns) / len(returns) if returns else None
+    summary = {"file": args.file, "scene": session.scene.name, "algo": session.algo,
+               "eval_episodes": len(returns), "eval_mean_return": mean,
+               "eval_returns": returns, "hyperparameters": session.hyperparameters()}
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{session.scene.name} · {session.algo} · trained {session.stats.episodes or 'saved'}")
+        print(f"greedy evaluation ({len(returns)} episodes): mean return {mean:.2f}" if returns else "no evaluation episodes")
+    return 0
+
+
+def cmd_scenes(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from rlplay.core.scenes import GridSpec, bundled_names, load_scene
+
+    table = Table(box=None, header_style="bold")
+    for col in ("name", "title", "env", "algorithm"):
+        table.add_column(col)
+    for name in bundled_names():
+        s = load_scene(name)
+        env = f"grid {s.env.shape[0]}×{s.env.shape[1]}" if isinstance(s.env, GridSpec) else s.env.id
+        table.add_row(name, s.title, env, s.algo)
+    Console().print(table)
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from rlplay.core.errors import RlplayError
+    from rlplay.core.scenes import load_scene
+
+    bad = 0
+    for ref in args.scenes:
+        try:
+            scene = load_scene(ref)
+        except RlplayError as exc:
+            print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
+            bad += 1
+        else:
+            print(f"ok: {scene.source} ({scene.title})")
+    return 2 if bad else 0
+
+
+COMMANDS = {"play": cmd_play, "train": cmd_train, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
