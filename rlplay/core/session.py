@@ -13,7 +13,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
@@ -28,8 +28,7 @@ EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit o
 TRAIL_LENGTH = 400
 
 
-@dataclass(frozen=True)
-class StepResult:
+class StepResult(NamedTuple):
     """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
 
     transition: Transition

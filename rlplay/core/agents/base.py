@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar, Mapping, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -25,8 +25,8 @@ import numpy as np
 from rlplay.core.params import as_dict, with_value
 
 
-@dataclass(frozen=True, slots=True)
-class Transition:
+class Transition(NamedTuple):
+    # NamedTuples, not frozen dataclasses: built on every env step, and ~4x cheaper to create.
     obs: Any
     action: int
     reward: float
@@ -35,8 +35,7 @@ class Transition:
     truncated: bool  # cut by a time limit: next_obs still has a value
 
 
-@dataclass(frozen=True, slots=True)
-class Update:
+class Update(NamedTuple):
     """What one ``learn`` call did, with the numbers, for the step inspector."""
 
     kind: str  # "td" (tabular update), "sweep", "stored" (no update yet), "batch", "episode"
