@@ -161,7 +161,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary))
     else:
-        print(f"{session.scene.name} · {session.algo} · trained {session.stats.episodes or 'saved'}")
+        print(f"{session.scene.name} · {session.algo} · trained {session.stats.episodes:,} episodes, {session.total_steps:,} steps")
         print(f"greedy evaluation ({len(returns)} episodes): mean return {mean:.2f}" if returns else "no evaluation episodes")
     return 0
 

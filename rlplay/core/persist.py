@@ -58,6 +58,9 @@ def _atomic_write(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a saved agent is an ordinary file
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -108,6 +111,7 @@ def load_session(path: str) -> "Session":
         session = Session(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
         session.params = dict(meta.get("params", meta["hyperparameters"]))
         session.agent.load_state_dict(state)
+        session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
     except RlplayError as exc:
         raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
     except (KeyError, TypeError, ValueError) as exc:

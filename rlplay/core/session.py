@@ -263,6 +263,11 @@ class Session:
         self.snapshot = self._make_snapshot(self.snapshot.last_step)
         return self.snapshot
 
+    def restore_counters(self, episodes: int, steps: int) -> None:
+        """Carry on a loaded agent's episode and step counts (its return history is not saved)."""
+        self.stats.episodes = episodes
+        self.total_steps = steps
+
     def close(self) -> None:
         self.env.close()
 
