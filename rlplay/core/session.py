@@ -168,7 +168,8 @@ class Session:
         """
         should_stop = _stopper(stop)
         period = 1.0 / publish_hz if publish_hz > 0 else math.inf
-        wait = threading.Event().wait if rate else None
+        # Slow motion sleeps on the stop Event itself, so stopping never waits out a slow step.
+        wait = (stop.wait if isinstance(stop, threading.Event) else threading.Event().wait) if rate else None
         start_steps, start_episodes = self.total_steps, self.stats.episodes
         t0 = last_publish = time.perf_counter()
         done = 0
