@@ -29,6 +29,14 @@ def train(args: Any, session: Session) -> int:
             raise RlplayError(f"{flag}: expected a whole number >= {0 if flag == '--eval-episodes' else 1}, got {value}")
     eval_episodes = scene.eval_episodes if args.eval_episodes is None else args.eval_episodes
 
+    if args.save:  # find out before training, not after, that the agent could not be kept
+        import os
+
+        folder = os.path.dirname(os.path.abspath(args.save))
+        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+            from rlplay.core.errors import RlplayError
+
+            raise RlplayError(f"--save {args.save}: cannot write to {folder}")
     stop = threading.Event()
     previous = signal.getsignal(signal.SIGINT)
 
@@ -38,7 +46,13 @@ def train(args: Any, session: Session) -> int:
         stop.set()
 
     signal.signal(signal.SIGINT, on_sigint)
-    metrics = open(args.metrics, "w", encoding="utf-8") if args.metrics else None
+    try:
+        metrics = open(args.metrics, "w", encoding="utf-8") if args.metrics else None
+    except OSError as exc:
+        signal.signal(signal.SIGINT, previous)
+        from rlplay.core.errors import RlplayError
+
+        raise RlplayError(f"--metrics {args.metrics}: cannot write ({exc.strerror})") from None
     progress = None if args.quiet else _Progress(session, episodes, steps)
     diverged: DivergenceError | None = None
 

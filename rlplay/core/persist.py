@@ -56,7 +56,10 @@ def save_session(session: "Session", path: str) -> None:
 
 def _atomic_write(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise AgentFileError(f"{path}: cannot write here ({exc.strerror})") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -66,9 +69,11 @@ def _atomic_write(path: str, data: bytes) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise AgentFileError(f"{path}: cannot write ({exc.strerror or exc})") from None
         raise
 
 

@@ -103,7 +103,7 @@ def bundled_names() -> list[str]:
 def resolve(ref: str) -> Path:
     """A bundled scene name or a path to a ``.toml`` file."""
     path = Path(ref)
-    if path.suffix == ".toml" or path.exists() or "/" in ref:
+    if path.suffix == ".toml" or path.is_file() or "/" in ref:
         if not path.is_file():
             raise SceneError(ref, None, "no such file")
         return path
@@ -163,6 +163,13 @@ def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix:
     problem = agents.fit_problem(algo, scene)
     if problem:
         raise SceneError(scene.source, "agent.algo", problem)
+    from rlplay.core.params import specs
+
+    known = specs(agents.agent_class(algo).Config)
+    for key, value in params.items():
+        spec = known.get(key)
+        if spec is not None and isinstance(value, str) and spec.type is not str and not spec.choices:
+            raise SceneError(scene.source, field_prefix + key, f"expected {spec.describe()}, got {value!r}")
     try:
         agents.make_config(algo, dict(params), prefix=field_prefix)
     except HyperparameterError as exc:

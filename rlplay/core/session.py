@@ -184,6 +184,8 @@ class Session:
                         on_episode(result.episode)
                     if episodes is not None and self.stats.episodes - start_episodes >= episodes:
                         break
+                    if should_stop():
+                        break
                 if steps is not None and done >= steps:
                     break
             else:
@@ -246,6 +248,10 @@ class Session:
     def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
         self._version += 1
         stats = self.stats
+        view = self.agent.view(self.obs)
+        for array in (view.q_table, view.values, view.greedy):
+            if array is not None:
+                array.flags.writeable = False  # agents hand out copies; readers must not edit them
         return Snapshot(
             version=self._version, scene=self.scene.name, algo=self.algo, seed=self.seed,
             episodes=stats.episodes, steps=self.total_steps, episode_steps=self.episode_steps,
@@ -253,7 +259,7 @@ class Session:
             last_return=stats.last.ret if stats.last else None, mean_return_100=stats.mean_recent,
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
-            view=self.agent.view(self.obs), trail=tuple(self.trail), history=stats.history.points(),
+            view=view, trail=tuple(self.trail), history=stats.history.points(),
             markers=tuple(stats.markers), last_step=last_step,
         )
 
