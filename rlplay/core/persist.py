@@ -56,16 +56,24 @@ def save_session(session: "Session", path: str) -> None:
 
 def _atomic_write(path: str, data: bytes) -> None:
     folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
     try:
+        fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise AgentFileError(f"{path}: cannot write here ({exc.strerror})") from None
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a saved agent is an ordinary file
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise AgentFileError(f"{path}: cannot write ({exc.strerror or exc})") from None
         raise
 
 
@@ -108,6 +116,7 @@ def load_session(path: str) -> "Session":
         session = Session(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
         session.params = dict(meta.get("params", meta["hyperparameters"]))
         session.agent.load_state_dict(state)
+        session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
     except RlplayError as exc:
         raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
     except (KeyError, TypeError, ValueError) as exc:

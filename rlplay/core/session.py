@@ -13,7 +13,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
@@ -28,8 +28,7 @@ EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit o
 TRAIL_LENGTH = 400
 
 
-@dataclass(frozen=True)
-class StepResult:
+class StepResult(NamedTuple):
     """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
 
     transition: Transition
@@ -169,7 +168,8 @@ class Session:
         """
         should_stop = _stopper(stop)
         period = 1.0 / publish_hz if publish_hz > 0 else math.inf
-        wait = threading.Event().wait if rate else None
+        # Slow motion sleeps on the stop Event itself, so stopping never waits out a slow step.
+        wait = (stop.wait if isinstance(stop, threading.Event) else threading.Event().wait) if rate else None
         start_steps, start_episodes = self.total_steps, self.stats.episodes
         t0 = last_publish = time.perf_counter()
         done = 0
@@ -183,6 +183,8 @@ class Session:
                     if on_episode is not None:
                         on_episode(result.episode)
                     if episodes is not None and self.stats.episodes - start_episodes >= episodes:
+                        break
+                    if should_stop():
                         break
                 if steps is not None and done >= steps:
                     break
@@ -246,6 +248,10 @@ class Session:
     def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
         self._version += 1
         stats = self.stats
+        view = self.agent.view(self.obs)
+        for array in (view.q_table, view.values, view.greedy):
+            if array is not None:
+                array.flags.writeable = False  # agents hand out copies; readers must not edit them
         return Snapshot(
             version=self._version, scene=self.scene.name, algo=self.algo, seed=self.seed,
             episodes=stats.episodes, steps=self.total_steps, episode_steps=self.episode_steps,
@@ -253,7 +259,7 @@ class Session:
             last_return=stats.last.ret if stats.last else None, mean_return_100=stats.mean_recent,
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
-            view=self.agent.view(self.obs), trail=tuple(self.trail), history=stats.history.points(),
+            view=view, trail=tuple(self.trail), history=stats.history.points(),
             markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
         )
 
@@ -268,6 +274,11 @@ class Session:
             self._apply_pending()
         self.snapshot = self._make_snapshot(self.snapshot.last_step)
         return self.snapshot
+
+    def restore_counters(self, episodes: int, steps: int) -> None:
+        """Carry on a loaded agent's episode and step counts (its return history is not saved)."""
+        self.stats.episodes = episodes
+        self.total_steps = steps
 
     def close(self) -> None:
         self.env.close()
