@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from rlplay.core.session import Session, Snapshot
     from rlplay.tui.app import RlplayApp
 
-PLOT_PERIOD = 0.25  # seconds between plot redraws while training: plotext is the dearest panel
+PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 CARTPOLE_LABELS = ("x", "ẋ", "θ", "θ̇")
 
 
@@ -169,9 +169,12 @@ class MainScreen(Screen):
         running = app.engine.training
         if snap.version == self._version and running == self._was_running and not force:
             return
+        statuses = self.query(StatusBar)
+        if not statuses:
+            return  # being recomposed or torn down (quitting): nothing to draw on
         self._version, self._was_running = snap.version, running
         self.redraws.append(time.perf_counter())
-        status = self.query_one(StatusBar)
+        status = statuses.first()
         status.running, status.speed = running, app.speed
         status.show(snap)
         for widget in self.query("#grid, #cartpole, #observation"):

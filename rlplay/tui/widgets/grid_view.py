@@ -34,9 +34,9 @@ class GridView(Widget):
     GridView { width: auto; height: auto; }
     """
 
-    show_values: reactive[bool] = reactive(True)
-    show_policy: reactive[bool] = reactive(True)
-    show_trail: reactive[bool] = reactive(True)
+    show_values: reactive[bool] = reactive(True, layout=True)
+    show_policy: reactive[bool] = reactive(True, layout=True)
+    show_trail: reactive[bool] = reactive(True, layout=True)
 
     def __init__(self, env: GridWorld, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -48,6 +48,7 @@ class GridView(Widget):
         self._values: np.ndarray | None = None
         self._greedy: np.ndarray | None = None
         self._trail: frozenset[int] = frozenset()
+        self._legend_size: list[int] = []
 
     def show(self, snap: Any) -> None:
         view = snap.view
@@ -60,7 +61,10 @@ class GridView(Widget):
         self._agent = int(snap.obs)
         self._values, self._greedy = values, view.greedy
         self._trail = frozenset(snap.trail)
-        self.refresh(layout=True)
+        # A layout pass costs far more than a repaint: only when the legend's size changed.
+        legend = [line.cell_len for line in self._legend(self._cell_width())]
+        self.refresh(layout=legend != self._legend_size)
+        self._legend_size = legend
 
     def _cell_width(self) -> int:
         room = self.parent.size.width if self.parent is not None else 80

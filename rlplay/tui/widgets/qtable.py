@@ -72,13 +72,14 @@ class QTable(ScrollView):
         table = self.table
         if table is None or row >= len(table):
             return Strip.blank(width, self.rich_style)
-        q = table[row]
-        best = int(np.argmax(q)) if np.ptp(q) > 0 else -1
+        q = table[row].tolist()  # plain floats: numpy calls per tiny row cost more than the row
+        high = max(q)
+        best = q.index(high) if high > min(q) else -1
         base = CURRENT if row == self.current else Style()
         segments = [Segment(self.state_label(row).ljust(self._label_width), base + Style(dim=row != self.current))]
         for a, value in enumerate(q):
             mark = "*" if a == best else " "
-            segments.append(Segment(fmt(float(value), COL - 1) + mark, base + BEST if a == best else base))
+            segments.append(Segment(fmt(value, COL - 1) + mark, base + BEST if a == best else base))
         return Strip(segments).crop(scroll_x, scroll_x + width).extend_cell_length(width, base)
 
 

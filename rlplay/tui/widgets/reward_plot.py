@@ -23,6 +23,16 @@ def moving_average(values: Sequence[float], window: int) -> list[float]:
     return out
 
 
+def thin(episodes: Sequence[int], values: Sequence[float], n: int) -> tuple[list[int], list[float]]:
+    """At most ``n`` points: means over equal runs of buckets (the plot cannot show more anyway)."""
+    if len(values) <= n:
+        return list(episodes), list(values)
+    size = -(-len(values) // n)
+    xs = [episodes[min(i + size, len(episodes)) - 1] for i in range(0, len(values), size)]
+    ys = [sum(values[i:i + size]) / len(values[i:i + size]) for i in range(0, len(values), size)]
+    return xs, ys
+
+
 class RewardPlot(PlotextPlot):
     DEFAULT_CSS = """
     RewardPlot { height: 1fr; min-height: 6; }
@@ -48,10 +58,12 @@ class RewardPlot(PlotextPlot):
             self.refresh()
             return True
         plt.title("")
-        plt.plot(list(episodes), list(means), marker="braille")
-        window = max(2, len(means) // 10)
-        if len(means) >= 3:
-            plt.plot(list(episodes), moving_average(means, window), marker="braille")
+        # Two braille dots per cell across: more points than that only cost drawing time.
+        xs, ys = thin(episodes, means, max(2 * self.size.width, 40))
+        plt.plot(xs, ys, marker="braille")
+        window = max(2, len(ys) // 10)
+        if len(ys) >= 3:
+            plt.plot(xs, moving_average(ys, window), marker="braille")
         if self.solved is not None:
             plt.hline(self.solved, "green")
         for episode, label in markers[-MAX_MARKERS:]:

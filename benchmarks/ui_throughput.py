@@ -1,0 +1,149 @@
+"""Training inside the app (headless, flat out) against headless Session.run on the same scene.
+
+For each scene/algorithm (tabular q-learning on `cliff`; DQN on `cartpole` when the deep agents
+are installed), measured in the same run and interleaved so machine noise hits both alike:
+  * steps per second: app vs headless (target: ratio >= 0.7);
+  * p95 interval between redraws while training (the UI timer polls at 12 Hz: ~83 ms);
+  * key-press latency while training: a key event posted to the app until its action ran
+    (target < 100 ms);
+  * quitting: `q` during full-speed training until the training loop has returned;
+  * memory: RSS before and after a long tabular run in the app (--long-steps), and its peak.
+Prints medians of --repeats.
+
+    python benchmarks/ui_throughput.py [--seconds 4] [--repeats 3] [--long-steps 10000000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import resource
+import statistics
+import time
+
+from textual import events
+
+from rlplay.core import agents
+from rlplay.core.scenes import load_scene
+from rlplay.core.session import Session
+from rlplay.tui.app import RlplayApp
+
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+def rss_mb() -> float:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * PAGE / 2**20
+
+
+def headless(scene: str, algo: str, seconds: float) -> float:
+    """The reference: Session.run with no snapshots at all, as `rlplay train` runs it."""
+    session = Session(load_scene(scene), algo=algo, seed=0)
+    deadline = time.perf_counter() + seconds
+    t0 = time.perf_counter()
+    steps = session.run(stop=lambda: time.perf_counter() > deadline, publish_hz=0)
+    return steps / (time.perf_counter() - t0)
+
+
+def percentile(values: list[float], q: float) -> float:
+    values = sorted(values)
+    return values[min(len(values) - 1, int(round(q * (len(values) - 1))))] if values else float("nan")
+
+
+async def press(app: RlplayApp, key: str, character: str | None) -> float:
+    """Post a key as the terminal driver would; seconds until the bound action ran."""
+    screen = app.main
+    before = screen.last_action_at
+    t0 = time.perf_counter()
+    app.post_message(events.Key(key, character))
+    while screen.last_action_at == before:
+        await asyncio.sleep(0.001)
+        if time.perf_counter() - t0 > 5:
+            return float("inf")
+    return screen.last_action_at - t0
+
+
+async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
+    app = RlplayApp(Session(load_scene(scene), algo=algo, seed=0))
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.pause()
+        screen = app.main
+        app.toggle_training()
+        while app.session.total_steps == 0:
+            await asyncio.sleep(0.005)
+        start_steps, t0 = app.session.total_steps, time.perf_counter()
+        screen.redraws.clear()
+        latencies = []
+        while time.perf_counter() - t0 < seconds:
+            await asyncio.sleep(0.25)
+            latencies.append(await press(app, "v", "v"))  # toggle values: a real binding, cheap
+        steps = app.session.total_steps - start_steps
+        elapsed = time.perf_counter() - t0
+        marks = list(screen.redraws)
+        intervals = [b - a for a, b in zip(marks, marks[1:])]
+        quit_t0 = time.perf_counter()
+        app.post_message(events.Key("q", "q"))
+        while not app.engine.finished.is_set():
+            await asyncio.sleep(0.001)
+        quit_s = time.perf_counter() - quit_t0
+    return {"steps_per_second": steps / elapsed, "p95_redraw_ms": 1000 * percentile(intervals, 0.95),
+            "redraws_per_second": len(marks) / elapsed, "key_ms": 1000 * statistics.median(latencies),
+            "key_max_ms": 1000 * max(latencies), "quit_ms": 1000 * quit_s}
+
+
+async def long_run(scene: str, algo: str, steps: int) -> dict[str, float]:
+    app = RlplayApp(Session(load_scene(scene), algo=algo, seed=0))
+    samples = []
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.pause()
+        before = rss_mb()
+        app.toggle_training()
+        t0 = time.perf_counter()
+        while app.session.total_steps < steps:
+            await asyncio.sleep(0.5)
+            samples.append(rss_mb())
+        app.pause()
+        elapsed = time.perf_counter() - t0
+        episodes = app.session.stats.episodes
+    return {"rss_before_mb": before, "rss_peak_mb": max(samples), "rss_end_mb": samples[-1],
+            "seconds": elapsed, "episodes": episodes}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seconds", type=float, default=4.0)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--long-steps", type=int, default=10_000_000)
+    p.add_argument("--verbose", action="store_true", help="print every run, not only the medians")
+    args = p.parse_args()
+
+    cases = [("cliff", "q-learning")]
+    if "dqn" in agents.ALGORITHMS:
+        cases.append(("cartpole", "dqn"))
+    else:
+        print("dqn: not installed in this build; only the tabular case runs")
+    for scene, algo in cases:
+        ref, runs = [], []
+        for _ in range(args.repeats):
+            ref.append(headless(scene, algo, args.seconds))
+            runs.append(asyncio.run(in_app(scene, algo, args.seconds)))
+            if args.verbose:
+                print(f"  run: headless {ref[-1]:,.0f}/s, " + ", ".join(f"{k} {v:,.1f}" for k, v in runs[-1].items()))
+        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+        headless_sps = statistics.median(ref)
+        print(f"\n{scene} / {algo}: medians of {args.repeats} runs of {args.seconds:g} s")
+        print(f"  headless (as rlplay train) {headless_sps:>10,.0f} steps/s")
+        print(f"  in the app                 {med['steps_per_second']:>10,.0f} steps/s   ratio {med['steps_per_second'] / headless_sps:.2f} (target >= 0.70)")
+        print(f"  redraws                    {med['redraws_per_second']:>10.1f} /s       p95 interval {med['p95_redraw_ms']:.0f} ms")
+        print(f"  key press -> action        {med['key_ms']:>10.1f} ms (median; worst {med['key_max_ms']:.1f} ms; target < 100 ms)")
+        print(f"  q -> training stopped      {med['quit_ms']:>10.1f} ms")
+    if args.long_steps:
+        mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
+        print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")
+        print(f"  RSS before {mem['rss_before_mb']:.0f} MiB, peak {mem['rss_peak_mb']:.0f} MiB, end {mem['rss_end_mb']:.0f} MiB"
+              f"  (process peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB)")
+
+
+if __name__ == "__main__":
+    main()
