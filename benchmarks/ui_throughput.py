@@ -18,8 +18,10 @@ from __future__ import annotations
 import argparse
 import asyncio
 import os
+import queue
 import resource
 import statistics
+import threading
 import time
 
 from textual import events
@@ -51,17 +53,37 @@ def percentile(values: list[float], q: float) -> float:
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))] if values else float("nan")
 
 
-async def press(app: RlplayApp, key: str, character: str | None) -> float:
-    """Post a key as the terminal driver would; seconds until the bound action ran."""
-    screen = app.main
-    before = screen.last_action_at
-    t0 = time.perf_counter()
-    app.post_message(events.Key(key, character))
-    while screen.last_action_at == before:
-        await asyncio.sleep(0.001)
-        if time.perf_counter() - t0 > 5:
-            return float("inf")
-    return screen.last_action_at - t0
+class Driver:
+    """A stand-in for the terminal driver's input thread: one long-lived thread that posts keys
+    to the app (so the UI thread has to wake up and win the GIL from the trainer, as in real use)."""
+
+    def __init__(self, app: RlplayApp) -> None:
+        self.app = app
+        self.keys: queue.Queue[tuple[str, str | None] | None] = queue.Queue()
+        self.sent: list[float] = []
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while (item := self.keys.get()) is not None:
+            self.sent.append(time.perf_counter())
+            self.app.post_message(events.Key(*item))
+
+    def close(self) -> None:
+        self.keys.put(None)
+        self.thread.join()
+
+    async def press(self, key: str, character: str | None) -> float:
+        """Seconds from the key being posted until its bound action ran."""
+        screen = self.app.main
+        before, n = screen.last_action_at, len(self.sent)
+        self.keys.put((key, character))
+        deadline = time.perf_counter() + 5
+        while screen.last_action_at == before or len(self.sent) == n:
+            await asyncio.sleep(0.001)
+            if time.perf_counter() > deadline:
+                return float("inf")
+        return screen.last_action_at - self.sent[n]
 
 
 async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
@@ -75,18 +97,20 @@ async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
         start_steps, t0 = app.session.total_steps, time.perf_counter()
         screen.redraws.clear()
         latencies = []
+        driver = Driver(app)
         while time.perf_counter() - t0 < seconds:
             await asyncio.sleep(0.25)
-            latencies.append(await press(app, "v", "v"))  # toggle values: a real binding, cheap
+            latencies.append(await driver.press("v", "v"))  # toggle values: a real binding, cheap
         steps = app.session.total_steps - start_steps
         elapsed = time.perf_counter() - t0
         marks = list(screen.redraws)
         intervals = [b - a for a, b in zip(marks, marks[1:])]
         quit_t0 = time.perf_counter()
-        app.post_message(events.Key("q", "q"))
+        driver.keys.put(("q", "q"))
         while not app.engine.finished.is_set():
             await asyncio.sleep(0.001)
         quit_s = time.perf_counter() - quit_t0
+        driver.close()
     return {"steps_per_second": steps / elapsed, "p95_redraw_ms": 1000 * percentile(intervals, 0.95),
             "redraws_per_second": len(marks) / elapsed, "key_ms": 1000 * statistics.median(latencies),
             "key_max_ms": 1000 * max(latencies), "quit_ms": 1000 * quit_s}
