@@ -19,7 +19,10 @@ from textual.widgets import Input, Label, Select, Static
 from rlplay.core.params import ParamSpec
 
 SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min", "epsilon_decay": "ε decay",
-           "lr": "lr", "learning_rate": "lr", "theta": "θ"}
+           "lr": "lr", "learning_rate": "lr", "theta": "θ", "tau": "τ", "gae_lambda": "GAE λ",
+           "exploration_steps": "ε steps", "learning_starts": "warm-up", "train_freq": "train every",
+           "gradient_steps": "grad steps", "target_update": "target every", "max_grad_norm": "grad clip",
+           "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps"}
 
 
 def label_for(name: str) -> str:
@@ -97,7 +100,7 @@ class HyperInput(Input):
 class HyperField(Horizontal):
     DEFAULT_CSS = """
     HyperField { height: 1; }
-    HyperField > Label { width: 9; color: $text-muted; }
+    HyperField > Label { width: 13; color: $text-muted; }
     HyperField > HyperInput { width: 1fr; }
     """
 

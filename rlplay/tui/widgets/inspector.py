@@ -52,7 +52,7 @@ class StepInspector(Widget):
             name = "V(s)" if u.kind == "sweep" else "Q(s,a)"
             text.append(f"{name} ", "dim").append(f"{fmt(u.q_before)} → {fmt(u.q_after)}", "bold")
             if t.terminated:
-                text.append("   s′ is terminal", "red")
+                text.append("   terminal", "red")
             elif t.truncated:
                 text.append("   time limit", "yellow")
             text.append("\n")

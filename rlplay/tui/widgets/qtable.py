@@ -105,7 +105,7 @@ class CurrentValues(Widget):
 
     def render(self) -> Text:
         cur = dict(self._current or ())
-        text = Text(no_wrap=True, overflow="ellipsis")
+        text = Text()
         numbers = cur.get("q") or cur.get("probs")
         if numbers is None:
             return Text("nothing to show yet", style="dim")
@@ -121,7 +121,7 @@ class CurrentValues(Widget):
             text.append(f"{bar}\n", "rgb(120,170,255)")
         if "value" in cur:
             text.append(f"{'V(s)':>8} {fmt(float(cur['value']), 7)}\n")
-        for key, value in self._stats:
-            shown = fmt(float(value)) if isinstance(value, float) else str(value)
-            text.append(f"{key.replace('_', ' ')}: {shown}  ", "dim")
+        shown = [f"{key.replace('_', ' ')} {fmt(value) if isinstance(value, float) else value}"
+                 for key, value in self._stats if value is not None and key != "epsilon"]
+        text.append(" · ".join(shown), "dim")
         return text
