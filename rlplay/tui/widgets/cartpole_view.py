@@ -14,6 +14,7 @@ from rlplay.tui.widgets.palette import fmt
 
 X_LIMIT = 2.4  # CartPole ends when |x| passes this
 POLE_CELLS = 7  # pole length in rows (a cell is about twice as tall as it is wide)
+SMALL_POLE_CELLS = 4  # in terminals under 30 rows
 
 
 def raw_observation(snap: Any) -> np.ndarray | None:
@@ -26,7 +27,7 @@ def raw_observation(snap: Any) -> np.ndarray | None:
 
 class CartPoleView(Widget):
     DEFAULT_CSS = """
-    CartPoleView { width: 1fr; height: auto; min-height: 12; }
+    CartPoleView { width: 1fr; height: auto; }
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -40,12 +41,16 @@ class CartPoleView(Widget):
             self._obs = obs
             self.refresh()
 
+    def _pole_cells(self) -> int:
+        return POLE_CELLS if self.app.size.height >= 30 else SMALL_POLE_CELLS
+
     def get_content_height(self, container, viewport, width: int) -> int:
-        return POLE_CELLS + 5
+        return self._pole_cells() + 4
 
     def render(self) -> Text:
         width = max(self.size.width, 20)
-        height = POLE_CELLS + 3  # pole rows, cart row, track row, margin
+        pole_cells = self._pole_cells()
+        height = pole_cells + 3  # pole rows, cart row, track row, margin
         canvas = [[" "] * width for _ in range(height)]
         styles: dict[tuple[int, int], str] = {}
         if self._obs is None:
@@ -63,19 +68,20 @@ class CartPoleView(Widget):
                 canvas[cart_row][c] = "█"
                 styles[(cart_row, c)] = "bold rgb(120,170,255)"
         # The pole: from the cart's top, at angle θ from vertical (positive leans right).
-        for i in range(1, POLE_CELLS * 4 + 1):
+        for i in range(1, pole_cells * 4 + 1):
             r = i / 4
             row = cart_row - 1 - round(r * math.cos(theta)) + 0
             col = centre + round(2 * r * math.sin(theta))  # ×2: cells are twice as tall as wide
             if 0 <= row < cart_row and 0 <= col < width:
-                canvas[row][col] = "●" if i == POLE_CELLS * 4 else "█"
+                canvas[row][col] = "●" if i == pole_cells * 4 else "█"
                 styles[(row, col)] = "bold rgb(255,200,80)"
         text = Text(no_wrap=True, overflow="crop")
         for r, line in enumerate(canvas):
             for c, ch in enumerate(line):
                 text.append(ch, styles.get((r, c), "dim" if r == track_row else ""))
             text.append("\n")
-        text.append(f"x {x:+.3f}   ẋ {x_dot:+.3f}   θ {math.degrees(theta):+.2f}°   θ̇ {theta_dot:+.3f}")
+        gap = "   " if width >= 50 else " "
+        text.append(gap.join((f"x {x:+.3f}", f"ẋ {x_dot:+.3f}", f"θ {math.degrees(theta):+.2f}°", f"θ̇ {theta_dot:+.3f}")))
         return text
 
 
