@@ -7,7 +7,39 @@ change, and look at the report before committing.
 
 from __future__ import annotations
 
+import pytest
+
+from rlplay.core import agents
+from rlplay.core.scenes import parse_scene
 from tui_support import make_app
+
+# CartPole pinned here, not read from scenes/: the bundled presets change as agents are tuned,
+# and these pictures are of the app, not of a preset.
+CARTPOLE = parse_scene("""
+title = "CartPole"
+description = "Balance a pole on a cart (gymnasium CartPole-v1)."
+seed = 0
+
+[env]
+kind = "gym"
+id = "CartPole-v1"
+
+[env.discretise]
+bins = [3, 3, 8, 12]
+low = [-2.4, -3.0, -0.21, -3.5]
+high = [2.4, 3.0, 0.21, 3.5]
+
+[agent]
+algo = "q-learning"
+alpha = 0.1
+gamma = 0.99
+epsilon = 1.0
+epsilon_decay = 0.995
+epsilon_min = 0.02
+
+[train]
+solved = 475.0
+""", source="test", name="cartpole-test")
 
 WIDE = (120, 36)
 SMALL = (80, 24)
@@ -52,7 +84,13 @@ def test_frozenlake(snap_compare):
 
 
 def test_cartpole_tabular(snap_compare):
-    assert snap_compare(make_app("cartpole"), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
+    assert snap_compare(make_app(CARTPOLE), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
+
+
+@pytest.mark.skipif("dqn" not in agents.ALGORITHMS, reason="the deep agents are not in this build")
+def test_cartpole_dqn(snap_compare):
+    # The same world with DQN: Q-values of the current state, replay filling, no update yet.
+    assert snap_compare(make_app(CARTPOLE, algo="dqn"), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
 
 
 def test_help_screen(snap_compare):

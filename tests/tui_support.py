@@ -7,16 +7,17 @@ from typing import Callable
 
 import pytest
 
-from rlplay.core.scenes import load_scene
+from rlplay.core.scenes import Scene, load_scene
 from rlplay.core.session import Session
 
 
-def make_app(scene: str = "gridworld", speed: float | None = None, **session_kwargs):
+def make_app(scene: "str | Scene" = "gridworld", speed: float | None = None, **session_kwargs):
     """The app on a bundled scene, deterministic. ``speed`` (steps/s) for tests that type while
     training: flat out, the trainer keeps the process busy and the pilot waits ~1 s per key for idle."""
     from rlplay.tui.app import RlplayApp
 
-    return RlplayApp(Session(load_scene(scene), **session_kwargs), deterministic=True, speed=speed)
+    scene = load_scene(scene) if isinstance(scene, str) else scene
+    return RlplayApp(Session(scene, **session_kwargs), deterministic=True, speed=speed)
 
 
 async def wait_for(pilot, condition: Callable[[], bool], timeout: float = 10.0) -> None:
