@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pytest
 
+from rlplay.core.scenes import bundled_names
 from rlplay.tui.screens.dialogs import PathPrompt, ScenePicker
 from tui_support import make_app, sync, wait_for
 
@@ -184,7 +185,7 @@ async def test_save_then_load(tmp_path):
         assert app.session is current
 
 
-@pytest.mark.parametrize("scene", ["gridworld", "cliff", "frozenlake", "frozenlake8x8", "maze", "cartpole"])
+@pytest.mark.parametrize("scene", bundled_names())
 @sync
 async def test_every_bundled_scene_opens_and_steps(scene):
     app = make_app(scene)
