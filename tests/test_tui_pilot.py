@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -199,3 +201,50 @@ async def test_every_bundled_scene_opens_and_steps(scene):
         if grid:  # the whole grid fits 80×24: no scrolling needed to see it
             assert world.virtual_size.height <= world.content_region.height
             assert world.virtual_size.width <= world.content_region.width
+
+
+@sync
+async def test_command_palette_offers_rlplay_commands():
+    app = make_app("gridworld")
+    async with app.run_test(size=SIZE) as pilot:
+        commands = {c.title: c for c in app.get_system_commands(app.screen)}
+        assert {"Train / pause", "Step", "Reset agent", "Save agent", "Load agent", "Change scene"} <= set(commands)
+        assert "Algorithm: sarsa" in commands and "Algorithm: value-iteration" in commands
+        commands["Scene: cliff"].callback()
+        await app.settle()
+        await wait_for(pilot, lambda: app.screen.query("#world") and app.screen.query_one("#world").border_title == "Cliff walking")
+        assert app.session.scene.name == "cliff"
+
+
+@sync
+async def test_speed_keys_change_the_training_rate():
+    app = make_app("gridworld", speed=None)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("minus", "minus")
+        assert app.speed == 1000
+        assert "speed 1000/s" in str(app.screen.query_one("#status").render())
+        await pilot.press("plus")
+        assert app.speed == 10_000
+        await pilot.press("plus", "plus")
+        assert app.speed is None  # flat out is the top, and stays the top
+        assert "speed max" in str(app.screen.query_one("#status").render())
+
+
+def test_a_tabular_scene_never_imports_torch():
+    # A fresh interpreter: other tests may have imported torch into this one.
+    code = (
+        "import asyncio, sys\n"
+        "from rlplay.core.scenes import load_scene\n"
+        "from rlplay.core.session import Session\n"
+        "from rlplay.tui.app import RlplayApp\n"
+        "async def main():\n"
+        "    app = RlplayApp(Session(load_scene('gridworld')))\n"
+        "    async with app.run_test() as pilot:\n"
+        "        await pilot.press('e')\n"
+        "        await app.settle()\n"
+        "asyncio.run(main())\n"
+        "print('torch' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip().splitlines()[-1] == "False"

@@ -62,6 +62,7 @@ class RlplayApp(App):
         self.poll_hz = poll_hz
         self.deterministic = deterministic
         self._train_on_start = train
+        self._resume_on_error = False
         self._fits: dict[str, list[str]] = {}
         self.last_path: str | None = None
 
@@ -128,8 +129,8 @@ class RlplayApp(App):
 
     def _replace(self, build, label: str, resume_on_error: bool) -> None:
         was = self.pause()
+        self._resume_on_error = was and resume_on_error  # before submitting: the job may fail at once
         self.engine.submit(Job("call", call=build, label=label))
-        self._resume_on_error = was and resume_on_error
 
     def reset_agent(self) -> None:
         self._replace(lambda s: Session(s.scene, s.algo, dict(s.params), s.seed), "Agent reset", False)
@@ -156,9 +157,9 @@ class RlplayApp(App):
 
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
-        if scene.name not in self._fits:
-            self._fits[scene.name] = [a for a in agents.ALGORITHMS if agents.fits(a, scene)]
-        return self._fits[scene.name]
+        if scene.source not in self._fits:
+            self._fits[scene.source] = [a for a in agents.ALGORITHMS if agents.fits(a, scene)]
+        return self._fits[scene.source]
 
     # --- dialogs ---------------------------------------------------------------------------
     def ask_save(self) -> None:
@@ -210,7 +211,7 @@ class RlplayApp(App):
         title = "Could not do that" if message.job.kind == "call" else "Training stopped"
         self.notify(text, title=title, severity="error", timeout=8)
         self.engine.pause()
-        if message.job.kind == "call" and getattr(self, "_resume_on_error", False):
+        if message.job.kind == "call" and self._resume_on_error:
             self._resume_on_error = False
             self.engine.submit(Job("train", rate=self.speed))
         main = self.main
