@@ -7,7 +7,8 @@ are installed), measured in the same run and interleaved so machine noise hits b
   * key-press latency while training: a key event posted to the app until its action ran
     (target < 100 ms);
   * quitting: `q` during full-speed training until the training loop has returned;
-  * memory: RSS before and after a long tabular run in the app (--long-steps), and its peak.
+  * memory: RSS before and after a long tabular run in the app (--long-steps), and its peak;
+  * start-up: `rlplay` in tmux until the grid is on screen (target < 500 ms).
 Prints medians of --repeats.
 
     python benchmarks/ui_throughput.py [--seconds 4] [--repeats 3] [--long-steps 10000000]
@@ -20,7 +21,10 @@ import asyncio
 import os
 import queue
 import resource
+import shutil
 import statistics
+import subprocess
+import sys
 import threading
 import time
 
@@ -134,6 +138,26 @@ async def long_run(scene: str, algo: str, steps: int) -> dict[str, float]:
             "seconds": elapsed, "episodes": episodes}
 
 
+def first_frame(repeats: int) -> list[float]:
+    """Seconds from starting `rlplay` in a real terminal (tmux) until its grid is on screen."""
+    exe = os.path.join(os.path.dirname(sys.executable), "rlplay")
+    socket = f"rlplay-bench-{os.getpid()}"
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(["tmux", "-L", socket, "new-session", "-d", "-s", "b", "-x", "120", "-y", "36", exe], check=True)
+        while time.perf_counter() - t0 < 10:
+            screen = subprocess.run(["tmux", "-L", socket, "capture-pane", "-p", "-t", "b"],
+                                    capture_output=True, text=True).stdout
+            if "● agent" in screen:
+                times.append(time.perf_counter() - t0)
+                break
+            time.sleep(0.005)
+        subprocess.run(["tmux", "-L", socket, "kill-server"], capture_output=True)
+        time.sleep(0.3)
+    return times
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=4.0)
@@ -162,6 +186,10 @@ def main() -> None:
         print(f"  redraws                    {med['redraws_per_second']:>10.1f} /s       p95 interval {med['p95_redraw_ms']:.0f} ms")
         print(f"  key press -> action        {med['key_ms']:>10.1f} ms (median; worst {med['key_max_ms']:.1f} ms; target < 100 ms)")
         print(f"  q -> training stopped      {med['quit_ms']:>10.1f} ms")
+    if shutil.which("tmux") and os.path.exists(os.path.join(os.path.dirname(sys.executable), "rlplay")):
+        starts = first_frame(args.repeats)
+        if starts:
+            print(f"\n`rlplay` to first frame in tmux: median {1000 * statistics.median(starts):.0f} ms of {len(starts)} (target < 500 ms)")
     if args.long_steps:
         mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
         print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")
