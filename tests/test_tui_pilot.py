@@ -248,3 +248,21 @@ def test_a_tabular_scene_never_imports_torch():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip().splitlines()[-1] == "False"
+
+
+@sync
+async def test_a_toy_text_env_shows_its_own_picture():
+    from rlplay.core.scenes import parse_scene
+
+    taxi = parse_scene('title = "Taxi"\ndescription = "Taxi-v4"\n[env]\nkind = "gym"\nid = "Taxi-v4"\n'
+                       '[agent]\nalgo = "q-learning"\n', source="test", name="taxi")
+    app = make_app(taxi)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("n", "n", "n")
+        await app.settle()
+        await pilot.pause()
+        picture = app.screen.query_one("#ansi").render().plain
+        assert picture.startswith("+---------+") and "R:" in picture
+        table = app.screen.query_one("#values")
+        assert table.table.shape == (500, 6) and table.current == app.session.snapshot.obs
+        assert "pickup" in table.action_names

@@ -23,7 +23,7 @@ from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
-from rlplay.tui.widgets.cartpole_view import CartPoleView, ObservationView
+from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
@@ -35,7 +35,11 @@ if TYPE_CHECKING:
     from rlplay.tui.app import RlplayApp
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
-CARTPOLE_LABELS = ("x", "ẋ", "θ", "θ̇")
+OBS_LABELS = {  # gymnasium documents what each number is; these are its names
+    "Acrobot": ("cos θ1", "sin θ1", "cos θ2", "sin θ2", "θ̇1", "θ̇2"),
+    "MountainCar": ("position", "velocity"),
+    "LunarLander": ("x", "y", "ẋ", "ẏ", "angle", "ang. vel.", "left leg", "right leg"),
+}
 
 
 def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
@@ -58,7 +62,9 @@ def state_labeller(session: "Session"):
 
 
 # gymnasium envs name their actions only in their docs.
-KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1")}
+KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1"),
+                 "Taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
+                 "FrozenLake": ("left", "down", "right", "up"), "CliffWalking": ("up", "right", "down", "left")}
 
 
 def action_names(session: "Session") -> tuple[str, ...]:
@@ -123,9 +129,10 @@ class MainScreen(Screen):
                         yield grid
                     elif scene.env.id.startswith("CartPole"):
                         yield CartPoleView(id="cartpole")
-                        self._obs_labels = CARTPOLE_LABELS
+                    elif (ansi := AnsiView.make(scene)) is not None:
+                        yield AnsiView(ansi, id="ansi")
                     else:
-                        yield ObservationView(id="observation")
+                        yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
                 plot = RewardPlot(solved=scene.solved, id="plot")
                 plot.border_title = "Returns"
                 yield plot
@@ -177,7 +184,7 @@ class MainScreen(Screen):
         status = statuses.first()
         status.running, status.speed = running, app.speed
         status.show(snap)
-        for widget in self.query("#grid, #cartpole, #observation"):
+        for widget in self.query("#grid, #cartpole, #ansi, #observation"):
             widget.show(snap)  # type: ignore[attr-defined]
         self.query_one(AgentPanel).show(snap.hyperparameters)
         values = self.query_one("#values")

@@ -1,5 +1,5 @@
-"""CartPole drawn from its observation (track, cart, pole at its real angle), and a plain
-labelled-numbers view for any other gymnasium observation."""
+"""Views of gymnasium worlds: CartPole drawn from its observation (track, cart, pole at its real
+angle), the ANSI picture of toy-text envs (Taxi, ...), and labelled numbers for anything else."""
 
 from __future__ import annotations
 
@@ -83,6 +83,51 @@ class CartPoleView(Widget):
         gap = "   " if width >= 50 else " "
         text.append(gap.join((f"x {x:+.3f}", f"ẋ {x_dot:+.3f}", f"θ {math.degrees(theta):+.2f}°", f"θ̇ {theta_dot:+.3f}")))
         return text
+
+
+class AnsiView(Widget):
+    """A toy-text env's own ANSI picture, drawn by a private copy of the env set to each state.
+
+    The copy lives in the UI thread and only renders: the trainer's env is never touched.
+    """
+
+    DEFAULT_CSS = """
+    AnsiView { width: auto; height: auto; }
+    """
+
+    def __init__(self, env: Any, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.env = env
+        self._obs: Any = None
+        self._picture = Text()
+
+    @staticmethod
+    def make(scene: Any) -> Any | None:
+        """A render-only copy of the scene's env, if it has an ANSI picture of a discrete state."""
+        import gymnasium as gym
+
+        spec = scene.env
+        try:
+            env = gym.make(spec.id, render_mode="ansi", **dict(spec.kwargs))
+        except Exception:  # no ANSI mode: the caller falls back to numbers
+            return None
+        env.reset(seed=0)
+        if not isinstance(env.observation_space, gym.spaces.Discrete) or not hasattr(env.unwrapped, "s"):
+            env.close()
+            return None
+        return env
+
+    def show(self, snap: Any) -> None:
+        if snap.obs == self._obs:
+            return
+        self._obs = snap.obs
+        self.env.unwrapped.s = int(snap.obs)
+        old = (self._picture.cell_len, len(self._picture.plain.splitlines()))
+        self._picture = Text.from_ansi(str(self.env.render()).rstrip("\n"))
+        self.refresh(layout=old != (self._picture.cell_len, len(self._picture.plain.splitlines())))
+
+    def render(self) -> Text:
+        return self._picture
 
 
 class ObservationView(Widget):
