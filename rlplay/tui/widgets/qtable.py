@@ -16,7 +16,7 @@ from textual.widget import Widget
 
 from rlplay.tui.widgets.palette import fmt
 
-COL = 7  # width of one action column
+COL = 7  # width of one action column (8 where there is room, for a gap before large negatives)
 HEADER = Style(bold=True, underline=True)
 BEST = Style(bold=True, color="rgb(120,220,140)")
 CURRENT = Style(bgcolor="rgb(60,60,110)")
@@ -47,7 +47,7 @@ class QTable(ScrollView):
         self.current = current
         if changed_rows and table is not None:
             self._label_width = max(len(self.state_label(s)) for s in (0, len(table) - 1)) + 1
-            self.virtual_size = Size(self._label_width + COL * len(self.action_names) + 1, len(table) + 1)
+            self.virtual_size = Size(self._label_width + self._col() * len(self.action_names) + 1, len(table) + 1)
         if moved and current is not None:
             self._keep_in_view(current)
         self.refresh()
@@ -58,15 +58,23 @@ class QTable(ScrollView):
         visible = max(self.size.height - 1, 1)
         self.scroll_to(y=max(0, state - visible // 2), animate=False, immediate=True, force=True)
 
+    def _col(self) -> int:
+        return COL + 1 if self._label_width + (COL + 1) * len(self.action_names) <= self.size.width else COL
+
     def on_resize(self) -> None:
+        # Re-centre on the current state and pick the column width for the new size.
+        width = self._label_width + self._col() * len(self.action_names) + 1
+        if self.table is not None:
+            self.virtual_size = Size(width, len(self.table) + 1)
         if self.current is not None:
             self._keep_in_view(self.current)
 
     def render_line(self, y: int) -> Strip:
         width = self.size.width
+        col = self._col()
         scroll_x, scroll_y = self.scroll_offset
         if y == 0:  # the header stays put
-            head = "s".ljust(self._label_width) + "".join(n[:COL - 1].rjust(COL) for n in self.action_names)
+            head = "s".ljust(self._label_width) + "".join(n[:col - 1].rjust(col) for n in self.action_names)
             return Strip([Segment(head, HEADER)]).crop(scroll_x, scroll_x + width).extend_cell_length(width)
         row = y - 1 + scroll_y
         table = self.table
@@ -79,7 +87,7 @@ class QTable(ScrollView):
         segments = [Segment(self.state_label(row).ljust(self._label_width), base + Style(dim=row != self.current))]
         for a, value in enumerate(q):
             mark = "*" if a == best else " "
-            segments.append(Segment(fmt(value, COL - 1) + mark, base + BEST if a == best else base))
+            segments.append(Segment(fmt(value, col - 1) + mark, base + BEST if a == best else base))
         return Strip(segments).crop(scroll_x, scroll_x + width).extend_cell_length(width, base)
 
 

@@ -57,7 +57,8 @@ class RewardPlot(PlotextPlot):
             plt.title("returns: no episode finished yet")
             self.refresh()
             return True
-        plt.title("")
+        # The latest changes by name; older ones stay as lines.
+        plt.title("  ".join(f"{label} @{episode}" for episode, label in markers[-2:]))
         # Two braille dots per cell across: more points than that only cost drawing time.
         xs, ys = thin(episodes, means, max(2 * self.size.width, 40))
         plt.plot(xs, ys, marker="braille")
