@@ -11,7 +11,7 @@ import pytest
 
 from rlplay.core.scenes import bundled_names
 from rlplay.tui.screens.dialogs import PathPrompt, ScenePicker
-from tui_support import make_app, sync, wait_for
+from tui_support import make_app, sync, wait_for, wait_for_session
 
 SIZE = (120, 36)
 
@@ -136,15 +136,14 @@ async def test_switch_scene_and_algorithm():
         options = picker.query_one("#scenes")
         options.highlighted = [name for name, _ in picker.scenes].index("cliff")
         await pilot.press("enter")
-        await app.settle()
-        await wait_for(pilot, lambda: app.screen.query("#world") and app.screen.query_one("#world").border_title == "Cliff walking")
-        assert app.session.scene.name == "cliff" and app.session.algo == "sarsa"
+        await wait_for_session(pilot, lambda s: s.scene.name == "cliff")
+        assert app.screen.query_one("#world").border_title == "Cliff walking"
+        assert app.session.algo == "sarsa"
 
         app.screen.query_one("#algo").value = "expected-sarsa"
-        await app.settle()
-        await wait_for(pilot, lambda: app.session.algo == "expected-sarsa")
+        await wait_for_session(pilot, lambda s: s.algo == "expected-sarsa")
         assert app.session.agent.config.alpha == 0.5  # shared settings kept from the scene
-        await wait_for(pilot, lambda: app.screen.query_one("#algo").value == "expected-sarsa")
+        assert app.screen.query_one("#algo").value == "expected-sarsa"
 
         app.switch_scene("no-such-scene")
         await app.settle()
@@ -168,15 +167,17 @@ async def test_save_then_load(tmp_path):
         await app.settle()
         assert path.is_file()
 
+        before = app.session
         await pilot.press("r")  # a fresh agent: the Q-table is zero again
-        await app.settle()
-        await wait_for(pilot, lambda: not np.array(app.session.agent.q).any())
+        await wait_for_session(pilot, lambda s: s is not before)
+        assert not np.array(app.session.agent.q).any()
 
         await pilot.press("l")
         assert app.screen.query_one("#path").value == str(path)
+        reset = app.session
         await pilot.press("enter")
-        await app.settle()
-        await wait_for(pilot, lambda: np.array_equal(np.array(app.session.agent.q), saved))
+        await wait_for_session(pilot, lambda s: s is not reset)
+        assert np.array_equal(np.array(app.session.agent.q), saved)
 
         bad = tmp_path / "bad.rlplay"
         bad.write_bytes(b"not a zip file")
@@ -211,9 +212,8 @@ async def test_command_palette_offers_rlplay_commands():
         assert {"Train / pause", "Step", "Reset agent", "Save agent", "Load agent", "Change scene"} <= set(commands)
         assert "Algorithm: sarsa" in commands and "Algorithm: value-iteration" in commands
         commands["Scene: cliff"].callback()
-        await app.settle()
-        await wait_for(pilot, lambda: app.screen.query("#world") and app.screen.query_one("#world").border_title == "Cliff walking")
-        assert app.session.scene.name == "cliff"
+        await wait_for_session(pilot, lambda s: s.scene.name == "cliff")
+        assert app.screen.query_one("#world").border_title == "Cliff walking"
 
 
 @sync

@@ -39,3 +39,10 @@ def sync(test):
         return asyncio.run(test(*args, **kwargs))
 
     return run
+
+
+async def wait_for_session(pilot, check: Callable[[object], bool]) -> None:
+    """Wait until the engine has a session passing ``check`` and the screen is rebuilt for it."""
+    app = pilot.app
+    await app.settle()
+    await wait_for(pilot, lambda: check(app.session) and app.shown_session is app.session)

@@ -63,6 +63,7 @@ class RlplayApp(App):
         self.deterministic = deterministic
         self._train_on_start = train
         self._resume_on_error = False
+        self.shown_session: Session | None = session  # the session the screen is composed for
         self._fits: dict[str, list[str]] = {}
         self.last_path: str | None = None
 
@@ -228,6 +229,7 @@ class RlplayApp(App):
         if main is not None:
             await main.recompose()
             main.poll(force=True)
+        self.shown_session = message.session
         if message.job.label:
             self.notify(message.job.label, timeout=3)
 

@@ -16,6 +16,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, Header
 
@@ -176,13 +177,16 @@ class MainScreen(Screen):
         running = app.engine.training
         if snap.version == self._version and running == self._was_running and not force:
             return
-        statuses = self.query(StatusBar)
-        if not statuses:
+        try:
+            self._draw(snap, running)
+        except NoMatches:
             return  # being recomposed or torn down (quitting): nothing to draw on
+
+    def _draw(self, snap: "Snapshot", running: bool) -> None:
+        status = self.query_one(StatusBar)
         self._version, self._was_running = snap.version, running
         self.redraws.append(time.perf_counter())
-        status = statuses.first()
-        status.running, status.speed = running, app.speed
+        status.running, status.speed = running, self.rl_app.speed
         status.show(snap)
         for widget in self.query("#grid, #cartpole, #ansi, #observation"):
             widget.show(snap)  # type: ignore[attr-defined]
