@@ -120,3 +120,20 @@ def load_module(module: nn.Module, state: Any, what: str) -> None:
     except (RuntimeError, KeyError, TypeError) as exc:
         first = str(exc).strip().splitlines()[-1].strip() if str(exc).strip() else exc.__class__.__name__
         raise ValueError(f"the saved {what} does not fit this world or network size ({first})") from None
+
+
+def log_probs_and_entropy(logits: torch.Tensor, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """log π(a|s) of the actions taken, and the policy's entropy, per row of ``logits``."""
+    logp_all = torch.log_softmax(logits, dim=1)
+    logp = logp_all.gather(1, actions.unsqueeze(1)).squeeze(1)
+    entropy = -(logp_all.exp() * logp_all).sum(dim=1)
+    return logp, entropy
+
+
+def descend(optimiser: torch.optim.Optimizer, loss: torch.Tensor, params: list[nn.Parameter], max_grad_norm: float) -> None:
+    """One gradient step on ``loss``, its gradient norm clipped when ``max_grad_norm`` > 0."""
+    optimiser.zero_grad(set_to_none=True)
+    loss.backward()
+    if max_grad_norm > 0:
+        nn.utils.clip_grad_norm_(params, max_grad_norm)
+    optimiser.step()

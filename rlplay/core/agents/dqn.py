@@ -91,7 +91,8 @@ class DQN(DeepAgent):
         self.target_net.load_state_dict(self.q_net.state_dict())
         self.target_net.requires_grad_(False)
         self.networks = {"q": self.q_net, "target": self.target_net}
-        self.optimiser = _torch.adam(self.q_net.parameters(), cfg.lr)
+        self.q_params = list(self.q_net.parameters())
+        self.optimiser = _torch.adam(self.q_params, cfg.lr)
         self.loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
         self.memory = ReplayMemory(cfg.buffer_size, self.codec.raw_shape, self.codec.raw_dtype)
         self.epsilon_start = cfg.epsilon
@@ -165,6 +166,7 @@ class DQN(DeepAgent):
 
     def _gradient_step(self) -> float:
         import torch
+        from rlplay.core.agents import _torch
 
         cfg = self.config
         obs, actions, rewards, next_obs, terminated = self.memory.sample(self.rng, cfg.batch_size)
@@ -179,11 +181,7 @@ class DQN(DeepAgent):
             y = torch.from_numpy(rewards) + cfg.gamma * (1.0 - torch.from_numpy(terminated)) * next_v
         q = self.q_net(x).gather(1, torch.from_numpy(actions).unsqueeze(1)).squeeze(1)
         loss = self.loss_fn(q, y)
-        self.optimiser.zero_grad(set_to_none=True)
-        loss.backward()
-        if cfg.max_grad_norm > 0:
-            torch.nn.utils.clip_grad_norm_(self.q_net.parameters(), cfg.max_grad_norm)
-        self.optimiser.step()
+        _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm)
         return float(loss.item())
 
     def _next_value(self, next_obs: Any) -> float:

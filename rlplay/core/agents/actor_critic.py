@@ -1,0 +1,114 @@
+"""Advantage actor-critic (A2C, Mnih et al. 2016) with n-step or GAE(λ) advantages.
+
+Every ``n_steps`` transitions (across episode ends) the agent learns from what it gathered:
+
+    δ_t = r_t + γ (1 − terminated_t) V(s'_t) − V(s_t)
+    A_t = δ_t + γ λ (1 − done_t) A_{t+1}                       (GAE; λ = 1: n-step returns)
+    loss = −mean[ log π(a_t|s_t) A_t ] + value_coef · mean[ (A_t + V(s_t) − V_θ(s_t))² ] − entropy_coef · mean[ H ]
+
+The actor (policy) and the critic (V) are two networks with one optimiser. A time-limit cut
+(truncated) still bootstraps from V(s'): only a real end (terminated) has value 0 after it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rlplay.core.agents.base import Transition, Update, World
+from rlplay.core.agents.deep import DeepConfig, PolicyAgent
+from rlplay.core.params import hp
+
+
+@dataclass(frozen=True)
+class ActorCriticConfig(DeepConfig):
+    """Settings of advantage actor-critic."""
+
+    lr: float = hp(1e-3, "Learning rate of the Adam optimiser (actor and critic).", low=0.0, low_open=True)
+    n_steps: int = hp(16, "Transitions gathered per update.", low=1, high=100_000)
+    gae_lambda: float = hp(0.95, "GAE λ: 1 gives plain n-step returns, smaller trades variance for bias.", low=0.0, high=1.0)
+    value_coef: float = hp(0.5, "Weight of the critic's squared error in the loss.", low=0.0)
+    entropy_coef: float = hp(0.0, "Weight of the entropy bonus that keeps the policy exploring.", low=0.0)
+    normalize_advantage: bool = hp(False, "Standardise the advantages of each update to mean 0, std 1.")
+    max_grad_norm: float = hp(0.5, "Clip the gradient's norm to this (0: no clipping).", low=0.0)
+
+
+class ActorCritic(PolicyAgent):
+    algo = "actor-critic"
+    Config = ActorCriticConfig
+    summary = "advantage actor-critic: n-step or GAE(λ) advantages from a learned critic"
+
+    def __init__(self, world: World, config: Any, seed: int) -> None:
+        super().__init__(world, config, seed)
+        from rlplay.core.agents import _torch
+
+        cfg = config
+        with _torch.seeded(self.torch_seed):
+            self.networks["policy"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions, out_scale=0.01)
+            self.networks["critic"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, 1)
+        self.params = [p for net in self.networks.values() for p in net.parameters()]
+        self.optimiser = _torch.adam(self.params, cfg.lr)
+        self.rollout: list[tuple[Any, int, float, Any, bool, bool]] = []  # (s, a, r, s', terminated, done)
+        self.last_stats: dict[str, Any] = {}
+
+    def state_value(self, obs: Any) -> float | None:
+        return float(self.forward("critic", obs)[0])
+
+    def every_state_value(self) -> np.ndarray | None:
+        values = self.forward_every_state("critic")
+        return None if values is None else values[:, 0]
+
+    def learn(self, t: Transition) -> Update:
+        self.steps += 1
+        raw = self.codec.raw
+        self.rollout.append((raw(t.obs), t.action, t.reward, raw(t.next_obs), t.terminated, t.terminated or t.truncated))
+        if len(self.rollout) < self.config.n_steps:
+            return Update("stored", note=f"{len(self.rollout)} of {self.config.n_steps} rollout steps gathered")
+        loss = self._update()
+        return Update("batch", loss=loss, note=f"actor-critic update over {self.config.n_steps} steps")
+
+    def _update(self) -> float:
+        import torch
+        from rlplay.core.agents import _torch
+
+        cfg = self.config
+        obs, actions, rewards, next_obs, terminated, done = zip(*self.rollout)
+        self.rollout = []
+        x, x2 = self.codec.batch(np.asarray(obs)), self.codec.batch(np.asarray(next_obs))
+        values = self.networks["critic"](x).squeeze(1)
+        with torch.no_grad():
+            next_values = self.networks["critic"](x2).squeeze(1).numpy()
+        advantages = gae(np.asarray(rewards, dtype=np.float64), values.detach().numpy().astype(np.float64),
+                         next_values.astype(np.float64), np.asarray(terminated), np.asarray(done), cfg.gamma, cfg.gae_lambda)
+        adv = torch.as_tensor(advantages, dtype=torch.float32)
+        returns = adv + values.detach()
+        if cfg.normalize_advantage and len(adv) > 1:
+            adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+        logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), torch.as_tensor(actions, dtype=torch.int64))
+        policy_loss = -(logp * adv).mean()
+        value_loss = torch.nn.functional.mse_loss(values, returns)
+        loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
+        _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
+        value = float(loss.item())
+        self.check_finite(value)
+        self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
+                           "entropy": float(entropy.mean().item())}
+        return value
+
+
+def gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray, terminated: np.ndarray,
+        done: np.ndarray, gamma: float, lam: float) -> np.ndarray:
+    """Generalised advantage estimates over a rollout that may cross episode ends.
+
+    ``terminated`` zeroes the bootstrap (a real end); ``done`` (terminated or truncated) stops the
+    advantage from flowing back across an episode boundary.
+    """
+    deltas = rewards + gamma * (1.0 - terminated) * next_values - values
+    out = np.zeros_like(deltas)
+    running = 0.0
+    for i in range(len(deltas) - 1, -1, -1):
+        running = deltas[i] + gamma * lam * (1.0 - done[i]) * running
+        out[i] = running
+    return out
