@@ -146,3 +146,25 @@ def test_reinforce_returns_are_discounted():
 
     assert discounted([1.0, 1.0, 1.0], 0.5) == [1.75, 1.5, 1.0]
     assert discounted([1.0], 0.5, tail=4.0) == [3.0]
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "foreign pickle"])
+def test_corrupt_network_state_is_a_clear_error(tmp_path, damage):
+    import pickle
+    import zipfile
+
+    from rlplay.core.errors import AgentFileError
+
+    session = Session(load_scene("gridworld"), algo="dqn", params={"hidden_units": 8}, seed=0)
+    session.run(steps=20)
+    good, bad = tmp_path / "good.rlplay", tmp_path / "bad.rlplay"
+    session.save(str(good))
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for name in zin.namelist():
+            data = zin.read(name)
+            if name == "torch.pt":
+                data = {"garbage": b"\x80\x02not a torch file" * 8, "truncated": data[: len(data) // 2],
+                        "foreign pickle": pickle.dumps(print)}[damage]
+            zout.writestr(name, data)
+    with pytest.raises(AgentFileError, match="corrupt"):
+        Session.load(str(bad))

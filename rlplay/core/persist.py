@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import pickle
 import tempfile
 import zipfile
 from typing import TYPE_CHECKING, Any
@@ -92,7 +93,8 @@ def read_agent_file(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
         raise AgentFileError(f"{path}: no such file") from None
     except AgentFileError:
         raise
-    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError, RuntimeError) as exc:
+    # UnpicklingError: torch's weights_only loader refusing a damaged or foreign torch.pt.
+    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError, RuntimeError, pickle.UnpicklingError) as exc:
         raise AgentFileError(f"{path}: corrupt or not an rlplay agent file ({exc.__class__.__name__})") from None
     return meta, state
 

@@ -41,24 +41,8 @@ class ActorCritic(PolicyAgent):
     summary = "advantage actor-critic: n-step or GAE(λ) advantages from a learned critic"
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
-        super().__init__(world, config, seed)
-        from rlplay.core.agents import _torch
-
-        cfg = config
-        with _torch.seeded(self.torch_seed):
-            self.networks["policy"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions, out_scale=0.01)
-            self.networks["critic"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, 1)
-        self.params = [p for net in self.networks.values() for p in net.parameters()]
-        self.optimiser = _torch.adam(self.params, cfg.lr)
+        super().__init__(world, config, seed, with_value=True)
         self.rollout: list[tuple[Any, int, float, Any, bool, bool]] = []  # (s, a, r, s', terminated, done)
-        self.last_stats: dict[str, Any] = {}
-
-    def state_value(self, obs: Any) -> float | None:
-        return float(self.forward("critic", obs)[0])
-
-    def every_state_value(self) -> np.ndarray | None:
-        values = self.forward_every_state("critic")
-        return None if values is None else values[:, 0]
 
     def learn(self, t: Transition) -> Update:
         self.steps += 1
@@ -87,15 +71,7 @@ class ActorCritic(PolicyAgent):
         if cfg.normalize_advantage and len(adv) > 1:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), torch.as_tensor(actions, dtype=torch.int64))
-        policy_loss = -(logp * adv).mean()
-        value_loss = torch.nn.functional.mse_loss(values, returns)
-        loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
-        _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
-        value = float(loss.item())
-        self.check_finite(value)
-        self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
-                           "entropy": float(entropy.mean().item())}
-        return value
+        return self.descend(-(logp * adv).mean(), torch.nn.functional.mse_loss(values, returns), entropy)
 
 
 def gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray, terminated: np.ndarray,

@@ -7,7 +7,7 @@ scenes. torch comes in through :mod:`rlplay.core.agents._torch` when an agent is
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
@@ -113,7 +113,48 @@ class DeepAgent(Agent):
 
 
 class PolicyAgent(DeepAgent):
-    """A softmax policy network ``policy`` (REINFORCE, actor-critic): sample to act, argmax to be greedy."""
+    """A softmax policy network ``policy`` (REINFORCE, actor-critic): sample to act, argmax to be greedy.
+
+    With ``with_value`` it also has a state-value network named ``value_name`` (a baseline or a
+    critic); both networks share one Adam optimiser.
+    """
+
+    value_name: ClassVar[str] = "critic"
+
+    def __init__(self, world: World, config: Any, seed: int, *, with_value: bool) -> None:
+        super().__init__(world, config, seed)
+        from rlplay.core.agents import _torch
+
+        cfg = config
+        with _torch.seeded(self.torch_seed):
+            # A small last layer starts the policy near uniform.
+            self.networks["policy"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions, out_scale=0.01)
+            if with_value:
+                self.networks[self.value_name] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, 1)
+        self.params = [p for net in self.networks.values() for p in net.parameters()]
+        self.optimiser = _torch.adam(self.params, cfg.lr)
+        self.last_stats: dict[str, Any] = {}
+
+    def descend(self, policy_loss: Any, value_loss: Any, entropy: Any, **stats: Any) -> float:
+        """One gradient step on policy loss + value_coef · value loss − entropy_coef · entropy; the loss."""
+        from rlplay.core.agents import _torch
+
+        cfg = self.config
+        loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
+        _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
+        value = float(loss.item())
+        self.check_finite(value)
+        self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
+                           "entropy": float(entropy.mean().item()), **stats}
+        return value
+
+    def state_value(self, obs: Any) -> float | None:
+        """V(obs) from the baseline or critic, if the agent has one."""
+        return float(self.forward(self.value_name, obs)[0]) if self.value_name in self.networks else None
+
+    def every_state_value(self) -> np.ndarray | None:
+        values = self.forward_every_state(self.value_name) if self.value_name in self.networks else None
+        return None if values is None else values[:, 0]
 
     def probs(self, obs: Any) -> np.ndarray:
         logits = self.forward("policy", obs).astype(np.float64)
@@ -127,13 +168,6 @@ class PolicyAgent(DeepAgent):
 
     def greedy(self, obs: Any) -> int:
         return int(np.argmax(self.forward("policy", obs)))
-
-    def state_value(self, obs: Any) -> float | None:
-        """The critic's (or baseline's) V(obs), if the agent has one."""
-        return None
-
-    def every_state_value(self) -> np.ndarray | None:
-        return None
 
     def view(self, obs: Any) -> AgentView:
         current: dict[str, Any] = {}
@@ -152,5 +186,3 @@ class PolicyAgent(DeepAgent):
                 z = np.exp(logits - logits.max(axis=1, keepdims=True))
                 values = (z / z.sum(axis=1, keepdims=True)).max(axis=1)
         return AgentView(current=current, values=values, greedy=greedy, stats=dict(self.last_stats))
-
-    last_stats: Mapping[str, Any] = {}

@@ -39,30 +39,15 @@ class Reinforce(PolicyAgent):
     Config = ReinforceConfig
     summary = "Monte-Carlo policy gradient with an optional learned baseline"
 
-    def __init__(self, world: World, config: Any, seed: int) -> None:
-        super().__init__(world, config, seed)
-        from rlplay.core.agents import _torch
+    value_name = "baseline"
 
-        cfg = config
-        with _torch.seeded(self.torch_seed):
-            self.networks["policy"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions, out_scale=0.01)
-            if cfg.baseline:
-                self.networks["baseline"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, 1)
-        self.params = [p for net in self.networks.values() for p in net.parameters()]
-        self.optimiser = _torch.adam(self.params, cfg.lr)
+    def __init__(self, world: World, config: Any, seed: int) -> None:
+        super().__init__(world, config, seed, with_value=config.baseline)
         self.obs: list[Any] = []
         self.actions: list[int] = []
         self.returns: list[float] = []  # discounted returns of the finished episodes not yet learned from
         self.rewards: list[float] = []  # rewards of the episode under way
         self.episodes_held = 0
-        self.last_stats: dict[str, Any] = {}
-
-    def state_value(self, obs: Any) -> float | None:
-        return float(self.forward("baseline", obs)[0]) if self.config.baseline else None
-
-    def every_state_value(self) -> np.ndarray | None:
-        values = self.forward_every_state("baseline") if self.config.baseline else None
-        return None if values is None else values[:, 0]
 
     def learn(self, t: Transition) -> Update:
         self.steps += 1
@@ -97,15 +82,9 @@ class Reinforce(PolicyAgent):
             advantage = returns - values.detach()
         if cfg.normalize_returns and len(advantage) > 1:
             advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8)
-        policy_loss = -(logp * advantage).mean()
-        loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
-        _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
-        value = float(loss.item())
-        self.check_finite(value)
-        self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
-                           "entropy": float(entropy.mean().item()), "samples": len(self.returns)}
+        loss = self.descend(-(logp * advantage).mean(), value_loss, entropy, samples=len(self.returns))
         self.obs, self.actions, self.returns, self.episodes_held = [], [], [], 0
-        return value
+        return loss
 
 
 def discounted(rewards: list[float], gamma: float, tail: float = 0.0) -> list[float]:
