@@ -164,7 +164,7 @@ def test_corrupt_network_state_is_a_clear_error(tmp_path, damage):
             data = zin.read(name)
             if name == "torch.pt":
                 data = {"garbage": b"\x80\x02not a torch file" * 8, "truncated": data[: len(data) // 2],
-                        "foreign pickle": pickle.dumps(print)}[damage]
+                        "foreign pickle": pickle.dumps(print, protocol=2)}[damage]
             zout.writestr(name, data)
     with pytest.raises(AgentFileError, match="corrupt"):
         Session.load(str(bad))
