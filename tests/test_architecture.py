@@ -61,7 +61,7 @@ def test_tabular_paths_never_import_torch():
         "for algo in ('q-learning', 'sarsa', 'expected-sarsa', 'value-iteration'): agents.agent_class(algo)\n"
         "s = Session(load_scene('cliff'), algo='q-learning', seed=0); s.run(episodes=20); s.evaluate(2)\n"
         "v = Session(load_scene('frozenlake'), seed=0); v.run(steps=50)\n"
-        "c = Session(load_scene('cartpole'), seed=0); c.run(episodes=3)\n"
+        "c = Session(load_scene('cartpole-tabular'), seed=0); c.run(episodes=3)\n"
         "import tempfile, os\n"
         "p = os.path.join(tempfile.mkdtemp(), 'a.rlplay'); s.save(p); Session.load(p).evaluate(1)\n"
         "print('torch' in sys.modules, 'textual' in sys.modules, s.stats.episodes)\n"

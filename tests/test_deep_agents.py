@@ -168,3 +168,43 @@ def test_corrupt_network_state_is_a_clear_error(tmp_path, damage):
             zout.writestr(name, data)
     with pytest.raises(AgentFileError, match="corrupt"):
         Session.load(str(bad))
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_view_shows_what_the_ui_draws(algo):
+    session = Session(load_scene("gridworld"), algo=algo, params={"hidden_units": 16}, seed=0)
+    session.run(steps=50)
+    view = session.agent.view(session.obs)
+    n_states = session.world.n_states
+    assert view.values.shape == (n_states,) and view.greedy.shape == (n_states,)
+    assert set(view.greedy.tolist()) <= set(range(session.world.n_actions))
+    if algo == "dqn":
+        assert len(view.current["q"]) == session.world.n_actions
+        assert view.q_table.shape == (n_states, session.world.n_actions)
+        assert np.array_equal(view.greedy, view.q_table.argmax(axis=1))
+        assert {"loss", "replay", "target_sync_in", "epsilon"} <= set(view.stats)
+        assert view.stats["replay"] == 50 and view.stats["epsilon"] == session.agent.epsilon
+    else:
+        assert sum(view.current["probs"]) == pytest.approx(1.0)
+        assert isinstance(view.current["value"], float)  # the baseline (REINFORCE) or the critic
+
+
+def test_dqn_epsilon_falls_linearly_then_a_hand_set_value_holds():
+    session = Session(load_scene("cartpole"), params={"epsilon": 1.0, "epsilon_min": 0.1, "exploration_steps": 100,
+                                                     "learning_starts": 10_000, "hidden_units": 16}, seed=0)
+    session.run(steps=50)
+    assert session.agent.epsilon == pytest.approx(1.0 - 0.9 * 50 / 100)
+    session.run(steps=100)
+    assert session.agent.epsilon == pytest.approx(0.1)
+    session.set_hyperparameter("epsilon", 0.3)
+    session.run(steps=20)
+    assert session.agent.epsilon == 0.3
+
+
+def test_a_bad_fixed_setting_in_a_scene_names_file_and_field():
+    from rlplay.core.errors import SceneError
+    from rlplay.core.scenes import parse_scene, scenes_dir
+
+    text = (scenes_dir() / "cartpole.toml").read_text().replace("buffer_size = 100000", "buffer_size = 100")
+    with pytest.raises(SceneError, match=r"^bad\.toml: agent\.batch_size: expected at most buffer_size \(100\), got 128$"):
+        parse_scene(text, source="bad.toml", name="bad")

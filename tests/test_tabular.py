@@ -236,7 +236,7 @@ def test_value_iteration_terminal_states_do_not_bootstrap():
 
 
 def test_a_tabular_agent_trains_on_discretised_cartpole():
-    session = Session(load_scene("cartpole"), seed=0)
+    session = Session(load_scene("cartpole-tabular"), seed=0)
     assert isinstance(session.env.observation_space, gym.spaces.Discrete)
     assert session.env.observation_space.n == 3 * 3 * 8 * 12
     records = []

@@ -119,7 +119,10 @@ def build_config(config_cls: type, values: dict[str, Any], prefix: str = "") -> 
     config = config_cls(**clean)
     check = getattr(config, "check", None)
     if check is not None:
-        check()
+        try:
+            check()
+        except HyperparameterError as exc:  # cross-field rules name their field without the prefix
+            raise HyperparameterError(prefix + exc.name, exc.message) from None
     return config
 
 
