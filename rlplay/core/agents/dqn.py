@@ -7,8 +7,8 @@ The tutorial this project grew from had three defects that stopped it learning C
 - a *truncated* episode (time limit) still bootstraps from s': only ``terminated`` zeroes the target;
 - the target network syncs every ``target_update`` env steps (hard copy, or soft with τ < 1),
   not every 100 episodes;
-- ε follows its own schedule (linear over ``exploration_steps`` env steps and/or ×``epsilon_decay``
-  per episode), not one decay per gradient step.
+- ε follows its own schedule (linear over ``exploration_steps`` env steps, or ×``epsilon_decay``
+  per episode), not one decay per gradient step. Setting ε by hand ends the linear fall.
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ class DQNConfig(DeepConfig):
     hidden_units: int = hp(64, "Units in each hidden layer of the Q-network.", low=1, high=4096, live=False)
     epsilon: float = hp(1.0, "Exploration rate ε: chance of a random action (the schedule's start value).", low=0.0, high=1.0)
     epsilon_min: float = hp(0.05, "Where ε ends: the floor of both schedules.", low=0.0, high=1.0)
-    exploration_steps: int = hp(10_000, "ε falls linearly from its start to epsilon_min over this many env steps (0: no linear fall).", low=0)
-    epsilon_decay: float = hp(1.0, "ε is multiplied by this after every episode (1 = no decay).", low=0.0, low_open=True, high=1.0)
+    exploration_steps: int = hp(10_000, "ε falls linearly from its start to epsilon_min over this many env steps (0: use epsilon_decay).", low=0)
+    epsilon_decay: float = hp(1.0, "Without a linear fall, ε is multiplied by this after every episode (1 = no decay).", low=0.0, low_open=True, high=1.0)
     buffer_size: int = hp(100_000, "Transitions the replay memory holds (the oldest go first).", low=1, high=10_000_000, live=False)
     batch_size: int = hp(64, "Transitions per gradient step.", low=1, high=65_536, live=False)
     learning_starts: int = hp(1000, "Env steps of pure collection before the first gradient step.", low=0)
@@ -81,7 +81,6 @@ class DQN(DeepAgent):
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed)
-        import torch
         from rlplay.core.agents import _torch
 
         cfg = config
@@ -93,7 +92,6 @@ class DQN(DeepAgent):
         self.networks = {"q": self.q_net, "target": self.target_net}
         self.q_params = list(self.q_net.parameters())
         self.optimiser = _torch.adam(self.q_params, cfg.lr)
-        self.loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
         self.memory = ReplayMemory(cfg.buffer_size, self.codec.raw_shape, self.codec.raw_dtype)
         self.epsilon_start = cfg.epsilon
         self.linear = cfg.exploration_steps > 0  # a hand-set ε ends the linear fall
@@ -114,10 +112,8 @@ class DQN(DeepAgent):
 
     def end_episode(self) -> Update | None:
         cfg = self.config
-        if cfg.epsilon_decay != 1.0:
+        if not self.linear and cfg.epsilon_decay != 1.0:
             self._epsilon = max(cfg.epsilon_min, self._epsilon * cfg.epsilon_decay)
-            if self.linear:  # both schedules: the per-episode factor also scales the linear start
-                self.epsilon_start = max(cfg.epsilon_min, self.epsilon_start * cfg.epsilon_decay)
         return None
 
     def config_changed(self, name: str) -> None:
@@ -126,10 +122,6 @@ class DQN(DeepAgent):
             self.linear, self._epsilon = False, self.config.epsilon
         elif name == "exploration_steps":
             self.linear = self.config.exploration_steps > 0
-        elif name == "loss":
-            import torch
-
-            self.loss_fn = torch.nn.functional.smooth_l1_loss if self.config.loss == "huber" else torch.nn.functional.mse_loss
 
     # --- acting ----------------------------------------------------------------------------
     def act(self, obs: Any) -> int:
@@ -180,7 +172,8 @@ class DQN(DeepAgent):
                 next_v = next_q.max(dim=1).values
             y = torch.from_numpy(rewards) + cfg.gamma * (1.0 - torch.from_numpy(terminated)) * next_v
         q = self.q_net(x).gather(1, torch.from_numpy(actions).unsqueeze(1)).squeeze(1)
-        loss = self.loss_fn(q, y)
+        loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
+        loss = loss_fn(q, y)
         _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm)
         return float(loss.item())
 
