@@ -108,8 +108,13 @@ class AnsiView(Widget):
 
         spec = scene.env
         try:
+            from gymnasium.envs.registration import load_env_creator
+
+            creator = load_env_creator(gym.spec(spec.id).entry_point)
+            if "ansi" not in getattr(creator, "metadata", {}).get("render_modes", ()):
+                return None
             env = gym.make(spec.id, render_mode="ansi", **dict(spec.kwargs))
-        except Exception:  # no ANSI mode: the caller falls back to numbers
+        except Exception:  # no ANSI picture to be had: the caller falls back to numbers
             return None
         env.reset(seed=0)
         if not isinstance(env.observation_space, gym.spaces.Discrete) or not hasattr(env.unwrapped, "s"):
