@@ -95,13 +95,13 @@ async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
     async with app.run_test(size=(120, 36)) as pilot:
         await pilot.pause()
         screen = app.main
+        driver = Driver(app)  # started before training: starting a thread waits on the GIL
         app.toggle_training()
         while app.session.total_steps == 0:
             await asyncio.sleep(0.005)
         start_steps, t0 = app.session.total_steps, time.perf_counter()
         screen.redraws.clear()
         latencies = []
-        driver = Driver(app)
         while time.perf_counter() - t0 < seconds:
             await asyncio.sleep(0.25)
             latencies.append(await driver.press("v", "v"))  # toggle values: a real binding, cheap
@@ -166,6 +166,11 @@ def main() -> None:
     p.add_argument("--verbose", action="store_true", help="print every run, not only the medians")
     args = p.parse_args()
 
+    if args.long_steps:
+        mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
+        print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")
+        print(f"  RSS before {mem['rss_before_mb']:.0f} MiB, peak {mem['rss_peak_mb']:.0f} MiB, end {mem['rss_end_mb']:.0f} MiB"
+              f"  (process peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB)")
     cases = [("cliff", "q-learning")]
     if "dqn" in agents.ALGORITHMS:
         cases.append(("cartpole", "dqn"))
@@ -190,11 +195,6 @@ def main() -> None:
         starts = first_frame(args.repeats)
         if starts:
             print(f"\n`rlplay` to first frame in tmux: median {1000 * statistics.median(starts):.0f} ms of {len(starts)} (target < 500 ms)")
-    if args.long_steps:
-        mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
-        print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")
-        print(f"  RSS before {mem['rss_before_mb']:.0f} MiB, peak {mem['rss_peak_mb']:.0f} MiB, end {mem['rss_end_mb']:.0f} MiB"
-              f"  (process peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB)")
 
 
 if __name__ == "__main__":

@@ -13,10 +13,37 @@ from __future__ import annotations
 
 import queue
 import threading
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from rlplay.core.session import Session
+
+
+FAIR_PERIOD = 0.010  # seconds of training between two naps
+FAIR_NAP = 0.0002  # seconds the trainer lets go of the GIL at each nap
+
+
+def fair(stop: Callable[[], bool]) -> Callable[[], bool]:
+    """``stop``, plus a short nap every 10 ms so the UI thread always gets the GIL.
+
+    The trainer lets go of the GIL by itself now and then (numpy's batched random draws do), but
+    only for an instant: the UI thread waiting for it never sees 5 ms pass without a hand-over,
+    so it never asks for a forced switch, and on an idle machine it can wait for seconds (the
+    "convoy effect"). A 0.2 ms nap every 10 ms costs ~2% of the steps and bounds that wait.
+    """
+    nap = threading.Event().wait
+    last = time.perf_counter()
+
+    def check() -> bool:
+        nonlocal last
+        now = time.perf_counter()
+        if now - last >= FAIR_PERIOD:
+            nap(FAIR_NAP)
+            last = time.perf_counter()
+        return stop()
+
+    return check
 
 
 @dataclass
@@ -112,10 +139,11 @@ class Engine:
     def _run(self, job: Job, stop: Callable[[], bool]) -> None:
         session = self.session
         if job.kind == "train":
-            session.run(stop=stop, rate=job.rate)
+            session.run(stop=fair(stop), rate=job.rate)
         elif job.kind == "step":
             session.step()
         elif job.kind == "episode":
+            stop = fair(stop)
             while not stop():
                 if session.step().episode is not None:
                     break
