@@ -3,7 +3,7 @@
 For each scene/algorithm (tabular q-learning on `cliff`; DQN on `cartpole` when the deep agents
 are installed), measured in the same run and interleaved so machine noise hits both alike:
   * steps per second: app vs headless (target: ratio >= 0.7);
-  * p95 interval between redraws while training (the UI timer polls at 12 Hz: ~83 ms);
+  * p95 interval between redraws while training (the UI timer polls at 10 Hz: 100 ms);
   * key-press latency while training: a key event posted to the app until its action ran
     (target < 100 ms);
   * quitting: `q` during full-speed training until the training loop has returned;

@@ -52,7 +52,7 @@ class RlplayApp(App):
     CSS_PATH = "rlplay.tcss"
     TITLE = "rlplay"
 
-    def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 12.0,
+    def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 10.0,
                  deterministic: bool = False, train: bool = False) -> None:
         super().__init__()
         self.engine = Engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
