@@ -168,8 +168,7 @@ class Session:
         """
         should_stop = _stopper(stop)
         period = 1.0 / publish_hz if publish_hz > 0 else math.inf
-        # Slow motion sleeps on the stop Event itself, so stopping never waits out a slow step.
-        wait = (stop.wait if isinstance(stop, threading.Event) else threading.Event().wait) if rate else None
+        nap = threading.Event().wait
         start_steps, start_episodes = self.total_steps, self.stats.episodes
         t0 = last_publish = time.perf_counter()
         done = 0
@@ -194,8 +193,10 @@ class Session:
                     self._rate = done / (now - t0) if now > t0 else 0.0
                     self.snapshot = self._make_snapshot(None)
                     last_publish = now
-                if wait is not None:
-                    wait(1.0 / rate)
+                if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
+                    wake = time.perf_counter() + 1.0 / rate
+                    while not should_stop() and (left := wake - time.perf_counter()) > 0:
+                        nap(min(left, 0.02))
                 continue
             break  # an inner break: a budget was reached
         elapsed = time.perf_counter() - t0
