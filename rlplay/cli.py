@@ -72,6 +72,11 @@ def main(argv: list[str] | None = None) -> int:
     except RlplayError as exc:
         print(f"error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `rlplay ... | head`: the reader left; no traceback about it
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 # --- shared -------------------------------------------------------------------------------
