@@ -136,11 +136,8 @@ def cmd_play(args: argparse.Namespace) -> int:
         session = Session.load(args.load)
     else:
         session = make_session(args.scene or "gridworld", args)
-    try:
-        from rlplay.tui.app import RlplayApp
-    except ImportError:  # the playground ships with the TUI package; until then, say so plainly
-        print("The playground is not installed in this build; use `rlplay train`. See `rlplay --help`.", file=sys.stderr)
-        return 1
+    from rlplay.tui.app import RlplayApp
+
     RlplayApp(session).run()
     return 0
 
