@@ -190,7 +190,11 @@ class MainScreen(Screen):
         status.show(snap)
         for widget in self.query("#grid, #cartpole, #ansi, #observation"):
             widget.show(snap)  # type: ignore[attr-defined]
-        self.query_one(AgentPanel).show(snap.hyperparameters)
+        # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
+        shown = dict(snap.hyperparameters)
+        if snap.epsilon is not None and "epsilon" in shown:
+            shown["epsilon"] = snap.epsilon
+        self.query_one(AgentPanel).show(shown)
         values = self.query_one("#values")
         if isinstance(values, QTable):
             values.show(snap.view.q_table, int(snap.obs) if np.ndim(snap.obs) == 0 else None)
