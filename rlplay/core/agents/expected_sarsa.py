@@ -16,16 +16,10 @@ class ExpectedSarsa(TabularAgent):
     summary = "TD control with the expected value of the ε-greedy policy"
 
     def learn(self, t: Transition) -> Update:
-        cfg, row = self.config, self.q[t.obs]
-        before = row[t.action]
+        cfg = self.config
         if t.terminated:
-            target = t.reward
-        else:
-            nxt = self.q[t.next_obs]
-            best = max(nxt)
-            # ε spread evenly over all actions, the rest on the greedy one (first of ties, as act does).
-            expected = cfg.epsilon * sum(nxt) / self.n_actions + (1.0 - cfg.epsilon) * best
-            target = t.reward + cfg.gamma * expected
-        error = target - before
-        row[t.action] = before + cfg.alpha * error
-        return Update("td", target, error, before, row[t.action])
+            return self.td_update(t, t.reward)
+        nxt = self.q[t.next_obs]
+        # ε spread evenly over all actions, the rest on the greedy one (first of ties, as act does).
+        expected = cfg.epsilon * sum(nxt) / self.n_actions + (1.0 - cfg.epsilon) * max(nxt)
+        return self.td_update(t, t.reward + cfg.gamma * expected)

@@ -17,10 +17,6 @@ class QLearning(TabularAgent):
     summary = "off-policy TD control: bootstraps from max Q(s', ·)"
 
     def learn(self, t: Transition) -> Update:
-        cfg, row = self.config, self.q[t.obs]
-        before = row[t.action]
         # A terminal next state has value 0; a truncated one still has its estimated value.
-        target = t.reward if t.terminated else t.reward + cfg.gamma * max(self.q[t.next_obs])
-        error = target - before
-        row[t.action] = before + cfg.alpha * error
-        return Update("td", target, error, before, row[t.action])
+        target = t.reward if t.terminated else t.reward + self.config.gamma * max(self.q[t.next_obs])
+        return self.td_update(t, target)

@@ -27,18 +27,13 @@ class Sarsa(TabularAgent):
         return self.epsilon_greedy(obs)
 
     def learn(self, t: Transition) -> Update:
-        cfg, row = self.config, self.q[t.obs]
-        before = row[t.action]
         if t.terminated:
-            target, next_action = t.reward, None
-        else:
-            next_action = self.epsilon_greedy(t.next_obs)
-            if not t.truncated:  # a truncated episode restarts elsewhere: a' is never taken
-                self._next = (t.next_obs, next_action)
-            target = t.reward + cfg.gamma * self.q[t.next_obs][next_action]
-        error = target - before
-        row[t.action] = before + cfg.alpha * error
-        return Update("td", target, error, before, row[t.action], next_action=next_action)
+            return self.td_update(t, t.reward)
+        next_action = self.epsilon_greedy(t.next_obs)
+        if not t.truncated:  # a truncated episode restarts elsewhere: a' is never taken
+            self._next = (t.next_obs, next_action)
+        target = t.reward + self.config.gamma * self.q[t.next_obs][next_action]
+        return self.td_update(t, target, next_action)
 
     def end_episode(self):
         self._next = None

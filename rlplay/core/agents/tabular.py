@@ -11,7 +11,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from rlplay.core.agents.base import Agent, AgentView, World
+from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.params import hp
 
 
@@ -57,6 +57,14 @@ class TabularAgent(Agent):
 
     def act(self, obs: Any) -> int:
         return self.epsilon_greedy(obs)
+
+    def td_update(self, t: Transition, target: float, next_action: int | None = None) -> Update:
+        """Q(s, a) ← Q(s, a) + α [target − Q(s, a)]: the step all TD methods share; they differ in the target."""
+        row = self.q[t.obs]
+        before = row[t.action]
+        error = target - before
+        row[t.action] = before + self.config.alpha * error
+        return Update("td", target, error, before, row[t.action], next_action=next_action)
 
     def greedy(self, obs: Any) -> int:
         return self._best(self.q[obs])
