@@ -99,16 +99,19 @@ async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
         app.toggle_training()
         while app.session.total_steps == 0:
             await asyncio.sleep(0.005)
+        # Throughput first, with the app left alone as a person watching it would: the latency
+        # probe below polls every millisecond, which would itself take GIL time from the trainer.
         start_steps, t0 = app.session.total_steps, time.perf_counter()
         screen.redraws.clear()
-        latencies = []
-        while time.perf_counter() - t0 < seconds:
-            await asyncio.sleep(0.25)
-            latencies.append(await driver.press("v", "v"))  # toggle values: a real binding, cheap
+        await asyncio.sleep(seconds)
         steps = app.session.total_steps - start_steps
         elapsed = time.perf_counter() - t0
         marks = list(screen.redraws)
         intervals = [b - a for a, b in zip(marks, marks[1:])]
+        latencies = []
+        for _ in range(8):
+            await asyncio.sleep(0.25)
+            latencies.append(await driver.press("v", "v"))  # toggle values: a real binding, cheap
         quit_t0 = time.perf_counter()
         driver.keys.put(("q", "q"))
         while not app.engine.finished.is_set():
