@@ -120,7 +120,7 @@ class _Progress:
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
         self.session = session
-        self.by_steps = episodes is None
+        self.by_steps = steps is not None  # a step budget is the one that usually ends the run
         self.progress = Progress(
             TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
             TextColumn("{task.fields[rate]}"), TextColumn("{task.fields[mean]}"),
