@@ -9,7 +9,7 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
-from typing import Any, Iterable
+from typing import Iterable
 
 from textual.app import App, SystemCommand
 from textual.message import Message

@@ -67,7 +67,7 @@ class RewardPlot(PlotextPlot):
             plt.plot(xs, moving_average(ys, window), marker="braille")
         if self.solved is not None:
             plt.hline(self.solved, "green")
-        for episode, label in markers[-MAX_MARKERS:]:
+        for episode, _label in markers[-MAX_MARKERS:]:
             plt.vline(max(episode, episodes[0]), "orange")
         self.refresh()
         return True
