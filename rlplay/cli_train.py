@@ -10,7 +10,7 @@ import time
 from contextlib import nullcontext
 from typing import Any
 
-from rlplay.core.errors import DivergenceError
+from rlplay.core.errors import DivergenceError, RlplayError
 from rlplay.core.metrics import EpisodeRecord
 from rlplay.core.session import Session
 
@@ -24,8 +24,6 @@ def train(args: Any, session: Session) -> int:
         episodes, steps = args.episodes, args.steps
     for flag, value in (("--episodes", episodes), ("--steps", steps), ("--eval-episodes", args.eval_episodes)):
         if value is not None and value < (0 if flag == "--eval-episodes" else 1):
-            from rlplay.core.errors import RlplayError
-
             raise RlplayError(f"{flag}: expected a whole number >= {0 if flag == '--eval-episodes' else 1}, got {value}")
     eval_episodes = scene.eval_episodes if args.eval_episodes is None else args.eval_episodes
 
@@ -34,8 +32,6 @@ def train(args: Any, session: Session) -> int:
 
         folder = os.path.dirname(os.path.abspath(args.save))
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            from rlplay.core.errors import RlplayError
-
             raise RlplayError(f"--save {args.save}: cannot write to {folder}")
     stop = threading.Event()
     previous = signal.getsignal(signal.SIGINT)
@@ -50,8 +46,6 @@ def train(args: Any, session: Session) -> int:
         metrics = open(args.metrics, "w", encoding="utf-8") if args.metrics else None
     except OSError as exc:
         signal.signal(signal.SIGINT, previous)
-        from rlplay.core.errors import RlplayError
-
         raise RlplayError(f"--metrics {args.metrics}: cannot write ({exc.strerror})") from None
     progress = None if args.quiet else _Progress(session, episodes, steps)
     diverged: DivergenceError | None = None

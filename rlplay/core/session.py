@@ -20,6 +20,7 @@ import numpy as np
 from rlplay.core import agents
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.envs import make_env, step_limit
+from rlplay.core.errors import RlplayError
 from rlplay.core.metrics import EpisodeRecord, RunStats
 from rlplay.core.params import specs, with_value
 from rlplay.core.scenes import Scene
@@ -77,7 +78,7 @@ class Session:
         self.scene = scene
         self.algo = algo or scene.algo
         if self.algo not in agents.ALGORITHMS:
-            raise agents_unknown(self.algo)
+            raise RlplayError(f"unknown algorithm {self.algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
         cls = agents.agent_class(self.algo)
         # A scene's preset belongs to its own algorithm; another algorithm keeps the settings it shares.
         preset = dict(scene.agent) if self.algo == scene.algo else {
@@ -98,6 +99,7 @@ class Session:
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
         self.agent: Agent = cls(self.world, config, seed=int(agent_seed))
+        self._tracks_trail = self.world.n_states is not None  # discrete states: keep the episode's trail
         self._env_seed = int(env_seed)
         self.stats = RunStats()
         self.total_steps = 0
@@ -116,7 +118,7 @@ class Session:
         self._loss_sum = 0.0
         self._loss_n = 0
         self.trail: deque[int] = deque(maxlen=TRAIL_LENGTH)
-        if self.world.n_states is not None:
+        if self._tracks_trail:
             self.trail.append(int(self.obs))
 
     def _finish_episode(self, terminated: bool) -> EpisodeRecord:
@@ -154,7 +156,7 @@ class Session:
         if terminated or truncated:
             return StepResult(t, update, self._finish_episode(t.terminated))
         self.obs = next_obs
-        if self.world.n_states is not None:
+        if self._tracks_trail:
             self.trail.append(int(next_obs))
         return StepResult(t, update, None)
 
@@ -295,12 +297,6 @@ class Session:
         from rlplay.core.persist import load_session
 
         return load_session(path)
-
-
-def agents_unknown(algo: str) -> Exception:
-    from rlplay.core.errors import RlplayError
-
-    return RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
 
 
 def _frozen(obs: Any) -> Any:

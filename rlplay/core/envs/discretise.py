@@ -18,7 +18,6 @@ KNOWN_BOUNDS = {
 def default_bounds(scene: Scene) -> tuple[tuple[float, ...], tuple[float, ...]]:
     spec = scene.env
     known = KNOWN_BOUNDS.get(spec.id)
-    box = gym.spec(spec.id)
     low = spec.low or (known[0] if known else None)
     high = spec.high or (known[1] if known else None)
     if low is None or high is None:
@@ -26,7 +25,7 @@ def default_bounds(scene: Scene) -> tuple[tuple[float, ...], tuple[float, ...]]:
         space = env.observation_space
         env.close()
         if not (np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))):
-            raise SceneError(scene.source, "env.discretise", f"{box.id} has unbounded observations; expected low and high lists")
+            raise SceneError(scene.source, "env.discretise", f"{spec.id} has unbounded observations; expected low and high lists")
         low, high = tuple(map(float, space.low)), tuple(map(float, space.high))
     return tuple(low), tuple(high)
 
