@@ -97,7 +97,7 @@ def _overrides(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
     return out
 
 
-def make_session(scene_ref: str, args: argparse.Namespace):
+def make_session(scene_ref: str, args: argparse.Namespace, *, announce: bool = False):
     """Load and validate a scene and build a session with the flags applied; RlplayError on bad input."""
     from rlplay.core import agents
     from rlplay.core.errors import HyperparameterError, RlplayError
@@ -122,6 +122,8 @@ def make_session(scene_ref: str, args: argparse.Namespace):
             params[name] = known[name].coerce(name, value)
         except HyperparameterError as exc:
             raise RlplayError(f"{flag}: {exc.message}") from None
+    if announce and not agents.agent_class(algo).tabular:  # torch takes a second to import: say why
+        print(f"Starting torch for {algo}…", file=sys.stderr, flush=True)
     try:
         return Session(scene, algo=algo, params=params, seed=args.seed)
     except HyperparameterError as exc:
@@ -135,7 +137,7 @@ def cmd_play(args: argparse.Namespace) -> int:
     if args.load:
         session = Session.load(args.load)
     else:
-        session = make_session(args.scene or "gridworld", args)
+        session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp
 
     RlplayApp(session).run()
