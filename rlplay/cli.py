@@ -23,6 +23,13 @@ def _add_hyper_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="any other hyperparameter; repeatable")
 
 
+def _add_eval_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--eval-every", type=int, metavar="N", help="evaluate the greedy policy every N env steps while training (default: the scene's; 0: never)")
+    p.add_argument("--checkpoint-episodes", type=int, metavar="N", help="greedy episodes per evaluation while training (default: the scene's)")
+    p.add_argument("--stop-on-solved", action=argparse.BooleanOptionalAction, default=None, help="stop at the first evaluation that reaches the scene's solved level")
+    p.add_argument("--keep-best", action=argparse.BooleanOptionalAction, default=None, help="end with (and save) the state of the best evaluation")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rlplay", description="A reinforcement-learning playground in the terminal.",
@@ -42,7 +49,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--episodes", type=int, metavar="N", help="episodes to train")
     train.add_argument("--steps", type=int, metavar="N", help="env steps to train")
     _add_hyper_flags(train)
-    train.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes afterwards (default: the scene's, usually 10; 0 skips)")
+    train.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes afterwards, on fresh seeds (default: the scene's, usually 10; 0 skips)")
+    _add_eval_flags(train)
     train.add_argument("--metrics", metavar="FILE.jsonl", help="write one JSON object per episode")
     train.add_argument("--save", metavar="FILE", help="save the trained agent")
     train.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
@@ -80,8 +88,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 # --- shared -------------------------------------------------------------------------------
-def _overrides(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
-    """Hyperparameter values from flags: name -> (flag as typed, value)."""
+def _settings(args: argparse.Namespace) -> tuple[tuple[str, str, Any], ...]:
+    """Hyperparameter values from flags: (name, flag as typed, value as typed); a later flag wins."""
     from rlplay.core.errors import RlplayError
 
     out: dict[str, tuple[str, Any]] = {}
@@ -94,40 +102,27 @@ def _overrides(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
         if not eq or not name.strip():
             raise RlplayError(f"--set {item}: expected NAME=VALUE, e.g. --set epsilon_decay=0.99")
         out[name.strip().replace("-", "_")] = (f"--set {name.strip()}", value)
-    return out
+    return tuple((name, flag, value) for name, (flag, value) in out.items())
+
+
+def run_spec(scene_ref: str, args: argparse.Namespace):
+    """The run the flags ask for (not yet checked)."""
+    from rlplay.core.training import RunSpec
+
+    train_flags = ("episodes", "steps", "eval_episodes", "eval_every", "checkpoint_episodes", "stop_on_solved", "keep_best")
+    return RunSpec.from_scene(scene_ref, algo=args.algo, settings=_settings(args), seed=args.seed,
+                              **{name: getattr(args, name, None) for name in train_flags})
 
 
 def make_session(scene_ref: str, args: argparse.Namespace, *, announce: bool = False):
     """Load and validate a scene and build a session with the flags applied; RlplayError on bad input."""
     from rlplay.core import agents
-    from rlplay.core.errors import HyperparameterError, RlplayError
-    from rlplay.core.params import specs
-    from rlplay.core.scenes import load_scene
-    from rlplay.core.session import Session
 
-    scene = load_scene(scene_ref)
-    algo = args.algo or scene.algo
-    if algo not in agents.ALGORITHMS:
-        raise RlplayError(f"--algo: unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
-    problem = agents.fit_problem(algo, scene)
-    if problem:
-        raise RlplayError(f"--algo: {problem}")
-    overrides = _overrides(args)
-    known = specs(agents.agent_class(algo).Config)
-    params = {}
-    for name, (flag, value) in overrides.items():
-        if name not in known:
-            raise RlplayError(f"{flag}: {algo} has no setting {name!r}; expected one of {', '.join(known)}")
-        try:
-            params[name] = known[name].coerce(name, value)
-        except HyperparameterError as exc:
-            raise RlplayError(f"{flag}: {exc.message}") from None
-    if announce and not agents.agent_class(algo).tabular:  # torch takes a second to import: say why
-        print(f"Starting torch for {algo}…", file=sys.stderr, flush=True)
-    try:
-        return Session(scene, algo=algo, params=params, seed=args.seed)
-    except HyperparameterError as exc:
-        raise RlplayError(f"{scene.source}: {exc}") from None
+    spec = run_spec(scene_ref, args)
+    checked = spec.check()
+    if announce and not agents.agent_class(checked[1]).tabular:  # torch takes a second to import: say why
+        print(f"Starting torch for {checked[1]}…", file=sys.stderr, flush=True)
+    return spec.session(checked)
 
 
 # --- commands -----------------------------------------------------------------------------
@@ -147,7 +142,8 @@ def cmd_play(args: argparse.Namespace) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     from rlplay.cli_train import train
 
-    return train(args, make_session(args.scene, args))
+    spec = run_spec(args.scene, args)
+    return train(args, spec, spec.session())
 
 
 def cmd_eval(args: argparse.Namespace) -> int:

@@ -10,29 +10,11 @@ import time
 from contextlib import nullcontext
 from typing import Any
 
-from rlplay.core.errors import DivergenceError, RlplayError
-from rlplay.core.metrics import EpisodeRecord
 from rlplay.core.session import Session
+from rlplay.core.training import RunSpec, run_training
 
 
-def train(args: Any, session: Session) -> int:
-    scene = session.scene
-    # Either flag replaces the scene's budget; with neither, the scene's own.
-    if args.episodes is None and args.steps is None:
-        episodes, steps = scene.episodes, scene.steps
-    else:
-        episodes, steps = args.episodes, args.steps
-    for flag, value in (("--episodes", episodes), ("--steps", steps), ("--eval-episodes", args.eval_episodes)):
-        if value is not None and value < (0 if flag == "--eval-episodes" else 1):
-            raise RlplayError(f"{flag}: expected a whole number >= {0 if flag == '--eval-episodes' else 1}, got {value}")
-    eval_episodes = scene.eval_episodes if args.eval_episodes is None else args.eval_episodes
-
-    if args.save:  # find out before training, not after, that the agent could not be kept
-        import os
-
-        folder = os.path.dirname(os.path.abspath(args.save))
-        if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-            raise RlplayError(f"--save {args.save}: cannot write to {folder}")
+def train(args: Any, spec: RunSpec, session: Session) -> int:
     stop = threading.Event()
     previous = signal.getsignal(signal.SIGINT)
 
@@ -41,54 +23,24 @@ def train(args: Any, session: Session) -> int:
             raise KeyboardInterrupt
         stop.set()
 
+    episodes, steps = spec.budget(session.scene)
+    progress = None if args.quiet else _Progress(session, episodes, steps)
     signal.signal(signal.SIGINT, on_sigint)
     try:
-        metrics = open(args.metrics, "w", encoding="utf-8") if args.metrics else None
-    except OSError as exc:
-        signal.signal(signal.SIGINT, previous)
-        raise RlplayError(f"--metrics {args.metrics}: cannot write ({exc.strerror})") from None
-    progress = None if args.quiet else _Progress(session, episodes, steps)
-    diverged: DivergenceError | None = None
-
-    def on_episode(record: EpisodeRecord) -> None:
-        if metrics is not None:
-            metrics.write(json.dumps(record.to_json()) + "\n")
-        if progress is not None:
-            progress.tick()
-
-    t0 = time.perf_counter()
-    try:
         with progress or nullcontext():
-            session.run(stop, episodes=episodes, steps=steps, on_episode=on_episode, publish_hz=0)
-    except DivergenceError as exc:
-        diverged = exc
+            summary = run_training(spec, session, metrics=args.metrics, save=args.save, stop=stop,
+                                   on_episode=progress.tick if progress else None)
     finally:
-        wall = time.perf_counter() - t0
         signal.signal(signal.SIGINT, previous)
-        if metrics is not None:
-            metrics.close()
-    if args.save:
-        session.save(args.save)
-    interrupted = stop.is_set()
-    returns = session.evaluate(eval_episodes) if eval_episodes and diverged is None else []
-    summary = {
-        "scene": scene.name, "algo": session.algo, "seed": session.seed,
-        "episodes": session.stats.episodes, "steps": session.total_steps,
-        "wall_seconds": round(wall, 4), "steps_per_second": round(session.total_steps / wall, 1) if wall > 0 else None,
-        "mean_return_last_100": session.stats.mean_recent,
-        "eval_episodes": len(returns), "eval_mean_return": sum(returns) / len(returns) if returns else None,
-        "hyperparameters": session.hyperparameters(), "interrupted": interrupted,
-    }
-    if diverged is not None:
-        summary["error"] = str(diverged)
-        print(f"error: {diverged}", file=sys.stderr)
+    if "error" in summary:
+        print(f"error: {summary['error']}", file=sys.stderr)
     if args.json:
         print(json.dumps(summary))
     else:
         _print_summary(summary, args)
-    if diverged is not None:
+    if "error" in summary:
         return 1
-    return 130 if interrupted else 0
+    return 130 if summary["interrupted"] else 0
 
 
 def _print_summary(s: dict, args: Any) -> None:
@@ -97,12 +49,18 @@ def _print_summary(s: dict, args: Any) -> None:
                + (f" ({s['steps_per_second']:,.0f} steps/s)" if s["steps_per_second"] else ""))
     if s["mean_return_last_100"] is not None:
         out.append(f"mean return, last 100 episodes: {s['mean_return_last_100']:.2f}")
+    if s["evaluations"]:
+        best = f"best {s['best_eval_mean_return']:.2f} at {s['best_at_steps']:,} steps"
+        solved = f"; solved at {s['solved_at_steps']:,} steps" if s["solved_at_steps"] is not None else (
+            f"; never reached {s['solved']:g}" if s["solved"] is not None else "")
+        out.append(f"{s['evaluations']} evaluations while training: {best}{solved}")
     if s["eval_episodes"]:
-        out.append(f"greedy evaluation, {s['eval_episodes']} episodes: mean return {s['eval_mean_return']:.2f}")
+        which = " (the best evaluation's state)" if s["final_state"] == "best" else ""
+        out.append(f"greedy evaluation, {s['eval_episodes']} fresh episodes{which}: mean return {s['eval_mean_return']:.2f}")
     if args.metrics:
         out.append(f"metrics: {args.metrics}")
     if args.save:
-        out.append(f"saved: {args.save}")
+        out.append(f"saved: {args.save}" + (f" (the best evaluation's state, at {s['best_at_steps']:,} steps)" if s["final_state"] == "best" else ""))
     print("\n".join(out))
 
 
@@ -132,7 +90,7 @@ class _Progress:
         self.tick(force=True)
         self.progress.__exit__(*exc)
 
-    def tick(self, force: bool = False) -> None:
+    def tick(self, record: Any = None, force: bool = False) -> None:
         now = time.perf_counter()
         if not force and now - self.last < 0.1:  # rich updates cost more than a tabular episode
             return

@@ -28,8 +28,12 @@ FORMAT = "rlplay-agent"
 VERSION = 1
 
 
-def save_session(session: "Session", path: str) -> None:
-    state = session.agent.state_dict()
+def save_session(session: "Session", path: str, *, state: dict[str, Any] | None = None,
+                 counters: tuple[int, int] | None = None) -> None:
+    """Save the session's agent; ``state`` and ``counters`` (episodes, steps): another learned state
+    of it to write instead (the best evaluation's, kept in memory)."""
+    state = session.agent.state_dict() if state is None else state
+    episodes, steps = counters or (session.stats.episodes, session.total_steps)
     arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
     torch_state = state.get("torch")
     plain = {k: v for k, v in state.items() if k not in arrays and k != "torch"}
@@ -37,7 +41,7 @@ def save_session(session: "Session", path: str) -> None:
         "format": FORMAT, "version": VERSION, "algo": session.algo, "seed": session.seed,
         "hyperparameters": session.agent.hyperparameters(), "params": session.params,
         "scene": {"name": session.scene.name, "source": session.scene.source, "text": session.scene.text},
-        "counters": {"episodes": session.stats.episodes, "steps": session.total_steps},
+        "counters": {"episodes": episodes, "steps": steps},
         "state": plain,
     }
     buf = io.BytesIO()

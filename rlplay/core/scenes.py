@@ -82,7 +82,11 @@ class Scene:
     episodes: int = 500
     steps: int | None = None
     eval_episodes: int = 10
-    solved: float | None = None  # reference line for plots: solved threshold or known optimum
+    solved: float | None = None  # reference line for plots, and the level a greedy evaluation must reach
+    eval_every: int | None = None  # env steps between greedy evaluations while training
+    checkpoint_episodes: int | None = None  # episodes per such evaluation (default: eval_episodes)
+    stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
+    keep_best: bool = False  # keep the best evaluation's learned state and end with it
 
     @property
     def is_grid(self) -> bool:
@@ -141,7 +145,8 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     algo = r.get(agent_table, "algo", str, prefix="agent.")
     agent_table.pop("algo")
     train = r.get(data, "train", dict, default={})
-    r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved"))
+    r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved", "eval_every", "checkpoint_episodes",
+                             "stop_on_solved", "keep_best"))
     scene = Scene(
         name=name, title=title, description=description, source=source, text=text, env=env,
         algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
@@ -149,7 +154,16 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         steps=r.get(train, "steps", int, prefix="train.", default=None, low=1),
         eval_episodes=r.get(train, "eval_episodes", int, prefix="train.", default=10, low=0),
         solved=r.get(train, "solved", float, prefix="train.", default=None),
+        eval_every=r.get(train, "eval_every", int, prefix="train.", default=None, low=1),
+        checkpoint_episodes=r.get(train, "checkpoint_episodes", int, prefix="train.", default=None, low=1),
+        stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
+        keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
     )
+    if scene.stop_on_solved and scene.solved is None:
+        r.fail("train.stop_on_solved", "needs train.solved, the level an evaluation must reach")
+    if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
+        r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
+               "needs train.eval_every, the env steps between evaluations")
     check_algo(scene, algo, agent_table)
     return scene
 

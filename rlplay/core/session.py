@@ -21,6 +21,7 @@ from rlplay.core import agents
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.envs import make_env, step_limit
 from rlplay.core.errors import RlplayError
+from rlplay.core.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed
 from rlplay.core.metrics import EpisodeRecord, RunStats
 from rlplay.core.params import specs, with_value
 from rlplay.core.scenes import Scene
@@ -62,6 +63,10 @@ class Snapshot:
     markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
     last_step: StepResult | None = None  # the last hand step, for the inspector
     extra: Mapping[str, Any] = field(default_factory=dict)
+    evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
+    solved_at_steps: int | None = None
+    best_eval: EvalRecord | None = None  # the best evaluation so far
+    keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
 
 
 def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
@@ -102,6 +107,7 @@ class Session:
         self._tracks_trail = self.world.n_states is not None  # discrete states: keep the episode's trail
         self._env_seed = int(env_seed)
         self.stats = RunStats()
+        self.evaluations = Evaluations(eval_plan(scene))
         self.total_steps = 0
         self._pending: list[tuple[str, Any]] = []
         self._lock = threading.Lock()
@@ -138,6 +144,8 @@ class Session:
         if self._pending:
             self._apply_pending()
         result = self._step()
+        if self.evaluations.due(self.total_steps):
+            self.evaluate_now()
         self.snapshot = self._make_snapshot(result)
         return result
 
@@ -162,20 +170,29 @@ class Session:
 
     def run(self, stop: Callable[[], bool] | threading.Event | None = None, *, episodes: int | None = None,
             steps: int | None = None, on_episode: Callable[[EpisodeRecord], None] | None = None,
+            on_eval: Callable[[EvalRecord], None] | None = None,
             publish_hz: float = 30.0, rate: float | None = None) -> int:
-        """Train until ``stop`` says so, or ``episodes`` more episodes end, or ``steps`` more steps.
+        """Train until ``stop`` says so, or ``episodes`` more episodes end, or ``steps`` more steps,
+        or (with the plan's ``stop_on_solved``) an evaluation reaches the solved level.
 
         ``rate`` (steps per second) slows training down to be watched; None is flat out.
-        ``stop`` is checked at least every 64 steps and at every episode end. Returns steps taken.
+        ``stop`` is checked at least every 64 steps and at every episode end. Evaluations due by
+        the plan run between steps; their time is not training time. Returns steps taken.
         """
         should_stop = _stopper(stop)
         period = 1.0 / publish_hz if publish_hz > 0 else math.inf
         nap = threading.Event().wait
+        evals = self.evaluations
         start_steps, start_episodes = self.total_steps, self.stats.episodes
+        eval_seconds_before = evals.seconds
         t0 = last_publish = time.perf_counter()
         done = 0
-        while not should_stop():
-            for _ in range(1 if rate else 64):
+        while not should_stop() and not evals.stop_now:
+            chunk = 1 if rate else 64
+            if evals.next_at is not None:  # end the chunk on the step an evaluation is due
+                chunk = max(1, min(chunk, evals.next_at - self.total_steps))
+            budget_reached = False
+            for _ in range(chunk):
                 if self._pending:
                     self._apply_pending()
                 result = self._step()
@@ -184,24 +201,29 @@ class Session:
                     if on_episode is not None:
                         on_episode(result.episode)
                     if episodes is not None and self.stats.episodes - start_episodes >= episodes:
+                        budget_reached = True
                         break
                     if should_stop():
                         break
                 if steps is not None and done >= steps:
+                    budget_reached = True
                     break
-            else:
-                now = time.perf_counter()
-                if now - last_publish >= period:
-                    self._rate = done / (now - t0) if now > t0 else 0.0
-                    self.snapshot = self._make_snapshot(None)
-                    last_publish = now
-                if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
-                    wake = time.perf_counter() + 1.0 / rate
-                    while not should_stop() and (left := wake - time.perf_counter()) > 0:
-                        nap(min(left, 0.02))
-                continue
-            break  # an inner break: a budget was reached
-        elapsed = time.perf_counter() - t0
+            if evals.due(self.total_steps):
+                record = self.evaluate_now()
+                if on_eval is not None:
+                    on_eval(record)
+            if budget_reached:
+                break
+            now = time.perf_counter()
+            if now - last_publish >= period:
+                self._rate = done / max(now - t0 - (evals.seconds - eval_seconds_before), 1e-9)
+                self.snapshot = self._make_snapshot(None)
+                last_publish = now
+            if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
+                wake = time.perf_counter() + 1.0 / rate
+                while not should_stop() and (left := wake - time.perf_counter()) > 0:
+                    nap(min(left, 0.02))
+        elapsed = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)
         if done and elapsed > 0:
             self._rate = done / elapsed
         self.snapshot = self._make_snapshot(None)
@@ -228,17 +250,23 @@ class Session:
         return self.agent.hyperparameters()
 
     # --- evaluation ------------------------------------------------------------------------
-    def evaluate(self, episodes: int = 10, seed: int | None = None) -> list[float]:
-        """Greedy returns on a fresh env (training env and RNGs untouched), each capped at the step limit."""
+    def evaluate(self, episodes: int = 10, seed: int | None = None, *, stream: int = FINAL, first: int = 0) -> list[float]:
+        """Greedy returns on a fresh env (training env and RNGs untouched), each capped at the step limit.
+
+        Episode ``i`` resets with seed ``seed + i`` when a seed is given, else with the run's own
+        seed from ``stream`` (see :mod:`rlplay.core.evaluation`): the after-training evaluation and
+        the checkpoints while training never share an episode with each other or with training.
+        """
         env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
         cap = step_limit(env) or EVAL_CAP
+        greedy = self.agent.greedy
         returns = []
         try:
-            for i in range(episodes):
-                obs, _ = env.reset(seed=(self.seed + 10_000 if seed is None else seed) if i == 0 else None)
+            for i in range(first, first + episodes):
+                obs, _ = env.reset(seed=seed + i if seed is not None else episode_seed(self.seed, stream, i))
                 total = 0.0
                 for _ in range(cap):
-                    obs, reward, terminated, truncated, _ = env.step(self.agent.greedy(obs))
+                    obs, reward, terminated, truncated, _ = env.step(greedy(obs))
                     total += float(reward)
                     if terminated or truncated:
                         break
@@ -246,6 +274,29 @@ class Session:
         finally:
             env.close()
         return returns
+
+    def evaluate_now(self) -> EvalRecord:
+        """A checkpoint evaluation by the plan, recorded (and the state kept if it is the best)."""
+        evals = self.evaluations
+        t0 = time.perf_counter()
+        returns = self.evaluate(evals.plan.episodes, stream=CHECKPOINT, first=evals.episodes_played)
+        state = self.agent.state_dict() if evals.plan.keep_best else None
+        record = evals.add(returns, self.total_steps, self.stats.episodes, state)
+        evals.seconds += time.perf_counter() - t0
+        return record
+
+    def set_eval_plan(self, plan: EvalPlan) -> None:
+        """Change when and how this session evaluates (the next evaluation counts from now)."""
+        self.evaluations.set_plan(plan, self.total_steps)
+
+    def restore_best(self) -> EvalRecord | None:
+        """Put back the learned state of the best evaluation, if one was kept; the record, or None."""
+        evals = self.evaluations
+        if evals.best_state is None:
+            return None
+        self.agent.load_state_dict(evals.best_state)
+        self.snapshot = self._make_snapshot(None)
+        return evals.best
 
     # --- snapshots -------------------------------------------------------------------------
     def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
@@ -264,6 +315,8 @@ class Session:
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
             markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
+            evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
+            best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
         )
 
     def _extra(self) -> dict[str, Any]:
@@ -282,21 +335,35 @@ class Session:
         """Carry on a loaded agent's episode and step counts (its return history is not saved)."""
         self.stats.episodes = episodes
         self.total_steps = steps
+        self.evaluations.schedule(steps)
 
     def close(self) -> None:
         self.env.close()
 
     # --- save and load ---------------------------------------------------------------------
-    def save(self, path: str) -> None:
+    def save(self, path: str, *, best: bool = False) -> None:
+        """Write the agent to ``path``; ``best``: the best evaluation's kept state instead, if there is one."""
         from rlplay.core.persist import save_session
 
-        save_session(self, path)
+        evals = self.evaluations
+        if best and evals.best_state is not None:
+            save_session(self, path, state=evals.best_state, counters=evals.best_counters)
+        else:
+            save_session(self, path)
 
     @classmethod
     def load(cls, path: str) -> "Session":
         from rlplay.core.persist import load_session
 
         return load_session(path)
+
+
+def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
+    """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
+    plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
+            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
+    plan.update({k: v for k, v in changes.items() if v is not None})
+    return EvalPlan(**plan)
 
 
 def _frozen(obs: Any) -> Any:

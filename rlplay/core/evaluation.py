@@ -1,0 +1,115 @@
+"""Greedy evaluation during training: when to evaluate, what was seen, "solved", the best state kept.
+
+What Stable-Baselines3 splits over ``EvalCallback`` and ``StopTrainingOnRewardThreshold``: every
+``every`` env steps the session pauses training and plays ``episodes`` greedy episodes on an env
+of their own; the first evaluation whose mean reaches the scene's ``solved`` level sets
+``solved_at_steps``; with ``keep_best`` a copy of the learned state of the best evaluation so far
+is kept in memory (not a file per evaluation) and put back when training ends.
+
+Seeds: every evaluation episode resets its env with a seed of its own, from one of two streams
+that never meet each other or the training env (whose seed is below 2**32): *checkpoint*
+episodes (the ones that choose the best state) and *final* episodes (the after-training
+evaluation that reports the result), so "best" can't be a lucky draw presented as skill.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+CHECKPOINT, FINAL = 1, 2  # seed streams
+_STREAM = 2**96  # far above any training seed, and above run seed × 2**32
+MAX_RECORDS = 5000  # evaluations kept for plots; a 10-million-step run at every 2,500 steps has 4,000
+
+
+def episode_seed(run_seed: int, stream: int, index: int) -> int:
+    """The reset seed of evaluation episode ``index`` of ``stream`` for a run seeded ``run_seed``."""
+    return stream * _STREAM + run_seed * 2**32 + index
+
+
+@dataclass(frozen=True)
+class EvalPlan:
+    """When and how to evaluate while training; the defaults evaluate never."""
+
+    every: int | None = None  # env steps between evaluations (None: none while training)
+    episodes: int = 10  # greedy episodes per evaluation
+    solved: float | None = None  # a mean at or above this is "solved"
+    stop_on_solved: bool = False
+    keep_best: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class EvalRecord:
+    """One evaluation while training."""
+
+    index: int  # 1-based
+    steps: int  # env steps trained when it ran
+    episodes: int  # training episodes finished when it ran
+    mean: float
+    low: float
+    high: float
+    n: int  # greedy episodes played
+    solved: bool
+
+    def to_json(self) -> dict:
+        # "eval" (never in an episode line) marks an evaluation line in a --metrics file.
+        return {"eval": self.index, "steps": self.steps, "episodes": self.episodes, "mean_return": self.mean,
+                "min_return": self.low, "max_return": self.high, "eval_episodes": self.n, "solved": self.solved}
+
+
+class Evaluations:
+    """A session's evaluations so far, the best one, and the state it had."""
+
+    def __init__(self, plan: EvalPlan | None = None) -> None:
+        self.plan = plan or EvalPlan()
+        self.records: deque[EvalRecord] = deque(maxlen=MAX_RECORDS)
+        self.count = 0
+        self.episodes_played = 0  # checkpoint-stream episodes used so far (the next seed index)
+        self.seconds = 0.0  # time spent evaluating: not training time
+        self.best: EvalRecord | None = None
+        self.best_state: dict[str, Any] | None = None
+        self.best_counters: tuple[int, int] | None = None  # (episodes, steps) when the best state was kept
+        self.solved_at_steps: int | None = None
+        self.next_at: int | None = None
+        self.schedule(0)
+
+    def schedule(self, steps: int) -> None:
+        """Set the next evaluation to the first multiple of ``every`` after ``steps``."""
+        every = self.plan.every
+        self.next_at = None if not every else (steps // every + 1) * every
+
+    def set_plan(self, plan: EvalPlan, steps: int) -> None:
+        self.plan = plan
+        self.schedule(steps)
+
+    def due(self, steps: int) -> bool:
+        return self.next_at is not None and steps >= self.next_at
+
+    def add(self, returns: list[float], steps: int, episodes: int, state: Mapping[str, Any] | None) -> EvalRecord:
+        """Record an evaluation; ``state`` (the agent's state_dict) is copied if this is the best so far."""
+        plan = self.plan
+        mean = sum(returns) / len(returns)
+        self.count += 1
+        self.episodes_played += len(returns)
+        record = EvalRecord(self.count, steps, episodes, mean, min(returns), max(returns), len(returns),
+                            plan.solved is not None and mean >= plan.solved)
+        self.records.append(record)
+        if record.solved and self.solved_at_steps is None:
+            self.solved_at_steps = steps
+        if self.best is None or mean > self.best.mean:
+            self.best = record
+            if plan.keep_best and state is not None:
+                self.best_state = copy.deepcopy(dict(state))  # tensors and arrays copied, not shared
+                self.best_counters = (episodes, steps)
+        self.schedule(steps)
+        return record
+
+    @property
+    def stop_now(self) -> bool:
+        return self.plan.stop_on_solved and self.solved_at_steps is not None
+
+    def points(self) -> tuple[tuple[int, ...], tuple[float, ...]]:
+        """(training episodes, mean greedy return) of every evaluation kept: the reward plot's axes."""
+        return tuple(r.episodes for r in self.records), tuple(r.mean for r in self.records)
