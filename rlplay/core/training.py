@@ -167,7 +167,7 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
     interrupted = bool(stop.is_set() if isinstance(stop, threading.Event) else stop and stop())
     best = session.restore_best() if evals.plan.keep_best else None
     if save:
-        session.save(save)
+        session.save(save, best=best is not None)  # the best state with its own step and episode counts
     returns = session.evaluate(eval_episodes) if eval_episodes and diverged is None else []
     summary: dict[str, Any] = {
         "scene": scene.name, "algo": session.algo, "seed": session.seed,
