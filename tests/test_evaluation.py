@@ -56,13 +56,14 @@ def test_evaluation_lines_are_marked_deterministic_and_leave_training_alone(tmp_
 def test_solved_and_stop_on_solved():
     spec = RunSpec.from_scene("cliff", algo="q-learning", seed=3, episodes=2000, eval_every=500, eval_episodes=5)
     full = run_training(spec)
-    assert full["solved"] == -13.0  # the cliff scene's level: the optimal path
+    assert full["solved"] == -17.0  # the cliff scene's level: SARSA's safe path (Q-learning's -13 is better)
     assert full["solved_at_steps"] is not None and full["solved_at_steps"] % 500 == 0
     assert full["steps"] > full["solved_at_steps"]  # without stop-on-solved, training goes on
     stopped = run_training(spec.with_(stop_on_solved=True))
     assert stopped["solved_at_steps"] == full["solved_at_steps"]  # the same run up to there
     assert stopped["steps"] == stopped["solved_at_steps"] < full["steps"]
-    assert stopped["best_eval_mean_return"] >= -13.0 and stopped["eval_mean_return"] == -13.0
+    # A deterministic world: the final evaluation on fresh seeds replays the solving greedy path.
+    assert stopped["eval_mean_return"] == stopped["best_eval_mean_return"] >= -17.0
     assert stopped["evaluations"] == stopped["steps"] // 500
 
 
@@ -137,7 +138,7 @@ def test_final_evaluation_seeds_never_meet_checkpoint_or_training_seeds(monkeypa
 
 
 def test_scene_and_flag_checks():
-    base = load_scene("maze").text  # no train.solved
+    base = load_scene("maze").text.replace("solved = -44.0", "")  # no train.solved
     with pytest.raises(SceneError, match="train.stop_on_solved.*train.solved"):
         parse_scene(base.replace("[train]", "[train]\neval_every = 100\nstop_on_solved = true"), "x.toml", "x")
     with pytest.raises(SceneError, match="train.keep_best.*eval_every"):
@@ -147,7 +148,7 @@ def test_scene_and_flag_checks():
     with pytest.raises(RlplayError, match="--keep-best: needs evaluations"):
         RunSpec.from_scene("cliff", keep_best=True).check()
     with pytest.raises(RlplayError, match="--stop-on-solved: .* no train.solved"):
-        RunSpec.from_scene("maze", eval_every=100, stop_on_solved=True).check()
+        RunSpec.from_scene("cartpole-tabular", eval_every=100, stop_on_solved=True).check()
     done = rlplay("train", "cliff", "--keep-best", "--episodes", "5")
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "--eval-every" in done.stderr
 
