@@ -1,77 +1,177 @@
-"""How fast each deep CartPole preset solves CartPole-v1: env steps and seconds to a greedy mean of 475.
+"""Do the deep presets solve on any seed, how fast, and how does rlplay's DQN compare with RL Zoo's?
 
-For every preset and seed, train in chunks of ``--eval-every`` env steps; after each chunk a greedy
-evaluation (not counted in training time) checks the solve: a quick screen of ``--screen``
-episodes, and where that reaches 475, the full ``--eval-episodes`` (100, CartPole's own criterion).
-Training stops at the first solve or at the preset's own budget ([train] steps/episodes).
+Two protocols, both run here, side by side, on the same seeds and machine:
 
-    python benchmarks/cartpole_solve.py                           # every deep preset, seeds 0 1 2
-    python benchmarks/cartpole_solve.py --presets cartpole --seeds 0 1 2 3 4
+* ``preset``: each preset exactly as ``rlplay train PRESET --seed S --save a.rlplay`` runs it (its
+  own evaluation while training, stop-on-solved and keep-best), then ``rlplay eval a.rlplay
+  --episodes 100``'s mean of the saved agent. Reported: solved_at_steps, training seconds (no
+  evaluation time), the eval mean, and whether it is >= the scene's level (CartPole 475,
+  Acrobot -100).
+* ``zoo``: the issue's reference protocol: greedy evaluation every 2,500 env steps (10 episodes,
+  not counted as training time), a 50,000-step budget, the first evaluation with mean >= 475.
+  Run on Stable-Baselines3 DQN with RL Zoo's tuned CartPole-v1 settings and on rlplay's
+  ``cartpole`` preset. Skipped, with a message, when stable-baselines3 is not installed (it is
+  not a dependency of rlplay: ``pip install stable-baselines3==2.9.*``).
+
+    python benchmarks/cartpole_solve.py --seeds 3 4 5 6 7                   # every deep preset + zoo
+    python benchmarks/cartpole_solve.py --presets cartpole --random-seeds 20 --workers 2
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing as mp
+import os
+import random
 import statistics
 import sys
+import tempfile
 import time
 
-from rlplay.core.scenes import load_scene
-from rlplay.core.session import Session
+PRESETS = ("cartpole", "cartpole-reinforce", "cartpole-a2c", "cartpole-tutorial", "acrobot")
+ZOO_EVERY, ZOO_EPISODES, ZOO_BUDGET, SOLVED = 2500, 10, 50_000, 475.0
+# RL Zoo's hyperparams/dqn.yml, CartPole-v1.
+ZOO_DQN = dict(learning_rate=2.3e-3, batch_size=64, buffer_size=100_000, learning_starts=1000, gamma=0.99,
+               target_update_interval=10, train_freq=256, gradient_steps=128, exploration_fraction=0.16,
+               exploration_final_eps=0.04, policy_kwargs=dict(net_arch=[256, 256]))
 
-PRESETS = ("cartpole", "cartpole-tutorial", "cartpole-reinforce", "cartpole-a2c")
-SOLVED = 475.0
+
+def preset_run(preset: str, seed: int) -> dict:
+    """``rlplay train PRESET --seed S --save F`` then ``rlplay eval F --episodes 100``, in-process."""
+    from rlplay.core.session import Session
+    from rlplay.core.training import RunSpec, run_training
+
+    spec = RunSpec.from_scene(preset, seed=seed)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "a.rlplay")
+        summary = run_training(spec.with_(eval_episodes=0), save=path)
+        returns = Session.load(path).evaluate(100)
+    level = summary["solved"]
+    mean = sum(returns) / len(returns)
+    return {"kind": "preset", "name": preset, "seed": seed, "solved_at": summary["solved_at_steps"],
+            "seconds": summary["wall_seconds"], "steps": summary["steps"], "eval": mean,
+            "ok": level is not None and mean >= level, "rate": summary["steps_per_second"]}
 
 
-def solve(preset: str, seed: int, eval_every: int, screen: int, eval_episodes: int) -> dict:
-    scene = load_scene(preset)
-    session = Session(scene, seed=seed)
-    step_budget = scene.steps or 10**9
-    train_seconds = 0.0
-    solved_at = None
-    while session.total_steps < step_budget and session.stats.episodes < scene.episodes:
-        chunk = min(eval_every, step_budget - session.total_steps)
-        t0 = time.perf_counter()
-        session.run(steps=chunk, episodes=scene.episodes - session.stats.episodes)
-        train_seconds += time.perf_counter() - t0
-        quick = session.evaluate(screen)
-        if sum(quick) / len(quick) >= SOLVED:
-            full = session.evaluate(eval_episodes)
-            if sum(full) / len(full) >= SOLVED:
-                solved_at = (session.total_steps, train_seconds)
-                break
-    return {"preset": preset, "seed": seed, "solved": solved_at is not None,
-            "steps": solved_at[0] if solved_at else None, "seconds": solved_at[1] if solved_at else None,
-            "trained": session.total_steps, "rate": session.total_steps / train_seconds if train_seconds else 0.0}
+def rlplay_zoo_protocol(seed: int) -> dict:
+    from rlplay.core.training import RunSpec, run_training
+
+    spec = RunSpec.from_scene("cartpole", seed=seed, steps=ZOO_BUDGET, episodes=10**6, eval_every=ZOO_EVERY,
+                              checkpoint_episodes=ZOO_EPISODES, stop_on_solved=True, keep_best=False, eval_episodes=0)
+    s = run_training(spec)
+    # Training seconds up to the solve: the run stopped there.
+    return {"kind": "zoo", "name": "rlplay cartpole", "seed": seed, "solved_at": s["solved_at_steps"],
+            "seconds": s["wall_seconds"], "steps": s["steps"], "rate": s["steps_per_second"]}
+
+
+def sb3_zoo_protocol(seed: int) -> dict:
+    import gymnasium as gym
+    import numpy as np
+    import torch
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    torch.set_num_threads(1)
+
+    class Checkpoints(BaseCallback):
+        """Greedy evaluation every 2,500 steps on its own env; its time is kept apart; stop when solved."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.env = gym.make("CartPole-v1")
+            self.eval_seconds, self.solved_at, self.k = 0.0, None, 0
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps % ZOO_EVERY:
+                return True
+            t0 = time.perf_counter()
+            returns = []
+            for _ in range(ZOO_EPISODES):
+                obs, _ = self.env.reset(seed=10_000_000 + seed * 1000 + self.k)
+                self.k += 1
+                total, done = 0.0, False
+                while not done:
+                    action, _ = self.model.predict(obs, deterministic=True)
+                    obs, r, term, trunc, _ = self.env.step(int(action))
+                    total, done = total + r, term or trunc
+                returns.append(total)
+            self.eval_seconds += time.perf_counter() - t0
+            if float(np.mean(returns)) >= SOLVED:
+                self.solved_at = self.num_timesteps
+                return False
+            return True
+
+    model = DQN("MlpPolicy", gym.make("CartPole-v1"), seed=seed, device="cpu", verbose=0, **ZOO_DQN)
+    callback = Checkpoints()
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=ZOO_BUDGET, callback=callback)
+    seconds = time.perf_counter() - t0 - callback.eval_seconds
+    steps = model.num_timesteps
+    return {"kind": "zoo", "name": "sb3 zoo dqn", "seed": seed, "solved_at": callback.solved_at,
+            "seconds": seconds, "steps": steps, "rate": steps / seconds}
+
+
+def run_job(job: tuple) -> dict:
+    kind, name, seed = job
+    if kind == "preset":
+        return preset_run(name, seed)
+    return rlplay_zoo_protocol(seed) if name == "rlplay cartpole" else sb3_zoo_protocol(seed)
 
 
 def fmt(x: float | None, spec: str) -> str:
     return "—" if x is None else format(x, spec)
 
 
+def report(rows: list[dict], label: str) -> dict:
+    solved = [r for r in rows if r["solved_at"] is not None]
+    med = lambda xs: statistics.median(xs) if xs else None  # noqa: E731
+    # Unsolved runs count at their full budget (a lower bound on their solve time).
+    steps = med([r["solved_at"] if r["solved_at"] is not None else r["steps"] for r in rows])
+    secs = med([r["seconds"] for r in rows])
+    line = (f"{label:<22} median solved_at {fmt(steps, ',.0f'):>7}  median train s {fmt(secs, '.1f'):>5}"
+            f"  steps/s {fmt(med([r['rate'] for r in rows]), ',.0f'):>6}  solved {len(solved)}/{len(rows)}")
+    if rows and "eval" in rows[0]:
+        ok = sum(r["ok"] for r in rows)
+        line += f"  eval ≥ level {ok}/{len(rows)}  eval median {statistics.median(r['eval'] for r in rows):.1f}  min {min(r['eval'] for r in rows):.1f}"
+    print(line, flush=True)
+    return {"steps": steps, "seconds": secs}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--presets", nargs="+", default=list(PRESETS))
-    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
-    ap.add_argument("--eval-every", type=int, default=2500, help="env steps between greedy evaluations")
-    ap.add_argument("--screen", type=int, default=10, help="quick evaluation episodes before the full one")
-    ap.add_argument("--eval-episodes", type=int, default=100)
+    ap.add_argument("--presets", nargs="*", default=list(PRESETS))
+    ap.add_argument("--seeds", nargs="+", type=int, default=None)
+    ap.add_argument("--random-seeds", type=int, default=0, metavar="N", help="N seeds drawn at random (printed)")
+    ap.add_argument("--zoo", action=argparse.BooleanOptionalAction, default=True, help="the side-by-side RL Zoo reference")
+    ap.add_argument("--workers", type=int, default=1, help="runs at once (each one thread); timings are noisier above 1")
     args = ap.parse_args(argv)
-
-    print(f"{'preset':<20} {'seed':>4} {'solve steps':>11} {'solve s':>8} {'train steps/s':>13}")
-    for preset in args.presets:
-        rows = []
-        for seed in args.seeds:
-            r = solve(preset, seed, args.eval_every, args.screen, args.eval_episodes)
+    seeds = args.seeds or (sorted(random.SystemRandom().sample(range(100, 100_000), args.random_seeds))
+                           if args.random_seeds else [3, 4, 5, 6, 7])
+    print("seeds:", " ".join(map(str, seeds)), flush=True)
+    jobs = [("preset", p, s) for p in args.presets for s in seeds]
+    if args.zoo:
+        try:
+            import stable_baselines3  # noqa: F401
+        except ImportError:
+            print("zoo: skipped (stable-baselines3 is not installed: pip install 'stable-baselines3==2.9.*')")
+            args.zoo = False
+        else:  # interleaved, so both see the same machine load
+            jobs += [job for s in seeds for job in (("zoo", "sb3 zoo dqn", s), ("zoo", "rlplay cartpole", s))]
+    rows: list[dict] = []
+    with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=1) as pool:
+        for r in pool.imap(run_job, jobs):
             rows.append(r)
-            note = "" if r["solved"] else f"  (not solved in {r['trained']} steps)"
-            print(f"{preset:<20} {seed:>4} {fmt(r['steps'], 'd'):>11} {fmt(r['seconds'], '.1f'):>8} {r['rate']:>13.0f}{note}", flush=True)
-        solved = [r for r in rows if r["solved"]]
-        # A median over all seeds only when every seed solved; otherwise say how many did.
-        steps = statistics.median(r["steps"] for r in rows) if len(solved) == len(rows) else None
-        secs = statistics.median(r["seconds"] for r in rows) if len(solved) == len(rows) else None
-        print(f"{preset:<20} {'med':>4} {fmt(steps, '.0f'):>11} {fmt(secs, '.1f'):>8} {statistics.median(r['rate'] for r in rows):>13.0f}"
-              f"  solved {len(solved)}/{len(rows)}", flush=True)
+            extra = f"  eval {r['eval']:7.1f}{'' if r['ok'] else '  BELOW LEVEL'}" if "eval" in r else ""
+            print(f"{r['kind']:<6} {r['name']:<20} seed {r['seed']:>6}  solved_at {fmt(r['solved_at'], ',d'):>7}"
+                  f"  train s {r['seconds']:6.1f}  steps/s {r['rate']:7,.0f}{extra}", flush=True)
+    print()
+    for preset in args.presets:
+        report([r for r in rows if r["kind"] == "preset" and r["name"] == preset], preset)
+    if args.zoo:
+        zoo = report([r for r in rows if r["name"] == "sb3 zoo dqn"], "zoo protocol: SB3")
+        ours = report([r for r in rows if r["name"] == "rlplay cartpole"], "zoo protocol: rlplay")
+        if zoo["steps"] and ours["steps"] and zoo["seconds"] and ours["seconds"]:
+            print(f"rlplay / zoo: env steps {ours['steps'] / zoo['steps']:.2f}×, training seconds {ours['seconds'] / zoo['seconds']:.2f}×")
     return 0
 
 

@@ -15,35 +15,22 @@ import os
 import pickle
 import tempfile
 import zipfile
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from rlplay.core.errors import AgentFileError, RlplayError
-
-if TYPE_CHECKING:
-    from rlplay.core.session import Session
+from rlplay.core.errors import AgentFileError
 
 FORMAT = "rlplay-agent"
 VERSION = 1
 
 
-def save_session(session: "Session", path: str, *, state: dict[str, Any] | None = None,
-                 counters: tuple[int, int] | None = None) -> None:
-    """Save the session's agent; ``state`` and ``counters`` (episodes, steps): another learned state
-    of it to write instead (the best evaluation's, kept in memory)."""
-    state = session.agent.state_dict() if state is None else state
-    episodes, steps = counters or (session.stats.episodes, session.total_steps)
+def write_agent_file(path: str, meta: dict[str, Any], state: dict[str, Any]) -> None:
+    """Write ``meta`` (JSON-able) and an agent's ``state_dict`` to ``path``, atomically."""
     arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
     torch_state = state.get("torch")
     plain = {k: v for k, v in state.items() if k not in arrays and k != "torch"}
-    meta = {
-        "format": FORMAT, "version": VERSION, "algo": session.algo, "seed": session.seed,
-        "hyperparameters": session.agent.hyperparameters(), "params": session.params,
-        "scene": {"name": session.scene.name, "source": session.scene.source, "text": session.scene.text},
-        "counters": {"episodes": episodes, "steps": steps},
-        "state": plain,
-    }
+    meta = {"format": FORMAT, "version": VERSION, **meta, "state": plain}
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("meta.json", json.dumps(meta, indent=1, sort_keys=True))
@@ -109,23 +96,3 @@ def read_agent_file(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
     except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError, RuntimeError, pickle.UnpicklingError) as exc:
         raise AgentFileError(f"{path}: corrupt or not an rlplay agent file ({exc.__class__.__name__})") from None
     return meta, state
-
-
-def load_session(path: str) -> "Session":
-    from rlplay.core.scenes import parse_scene
-    from rlplay.core.session import Session
-
-    meta, state = read_agent_file(path)
-    try:
-        scene_info = meta["scene"]
-        scene = parse_scene(scene_info["text"], source=f"{path} (scene {scene_info['name']})", name=scene_info["name"])
-        session = Session(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
-        session.params = dict(meta.get("params", meta["hyperparameters"]))
-        session.agent.load_state_dict(state)
-        session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
-    except RlplayError as exc:
-        raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
-    except (KeyError, TypeError, ValueError) as exc:
-        raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
-    session.publish()
-    return session

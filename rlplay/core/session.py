@@ -20,11 +20,12 @@ import numpy as np
 from rlplay.core import agents
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.envs import make_env, step_limit
-from rlplay.core.errors import RlplayError
+from rlplay.core.errors import AgentFileError, RlplayError
 from rlplay.core.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed
 from rlplay.core.metrics import EpisodeRecord, RunStats
 from rlplay.core.params import specs, with_value
-from rlplay.core.scenes import Scene
+from rlplay.core.persist import read_agent_file, write_agent_file
+from rlplay.core.scenes import Scene, parse_scene
 
 EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit of its own
 TRAIL_LENGTH = 400
@@ -343,19 +344,34 @@ class Session:
     # --- save and load ---------------------------------------------------------------------
     def save(self, path: str, *, best: bool = False) -> None:
         """Write the agent to ``path``; ``best``: the best evaluation's kept state instead, if there is one."""
-        from rlplay.core.persist import save_session
-
         evals = self.evaluations
-        if best and evals.best_state is not None:
-            save_session(self, path, state=evals.best_state, counters=evals.best_counters)
-        else:
-            save_session(self, path)
+        use_best = best and evals.best_state is not None
+        state = evals.best_state if use_best else self.agent.state_dict()
+        episodes, steps = evals.best_counters if use_best else (self.stats.episodes, self.total_steps)
+        meta = {
+            "algo": self.algo, "seed": self.seed, "hyperparameters": self.agent.hyperparameters(), "params": self.params,
+            "scene": {"name": self.scene.name, "source": self.scene.source, "text": self.scene.text},
+            "counters": {"episodes": episodes, "steps": steps},
+        }
+        write_agent_file(path, meta, state)
 
     @classmethod
     def load(cls, path: str) -> "Session":
-        from rlplay.core.persist import load_session
-
-        return load_session(path)
+        """A session around a saved agent (AgentFileError for anything that is not one)."""
+        meta, state = read_agent_file(path)
+        try:
+            info = meta["scene"]
+            scene = parse_scene(info["text"], source=f"{path} (scene {info['name']})", name=info["name"])
+            session = cls(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
+            session.params = dict(meta.get("params", meta["hyperparameters"]))
+            session.agent.load_state_dict(state)
+            session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
+        except RlplayError as exc:
+            raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
+        except (KeyError, TypeError, ValueError) as exc:
+            raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
+        session.publish()
+        return session
 
 
 def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
