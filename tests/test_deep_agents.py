@@ -205,6 +205,6 @@ def test_a_bad_fixed_setting_in_a_scene_names_file_and_field():
     from rlplay.core.errors import SceneError
     from rlplay.core.scenes import parse_scene, scenes_dir
 
-    text = (scenes_dir() / "cartpole.toml").read_text().replace("buffer_size = 100000", "buffer_size = 100")
-    with pytest.raises(SceneError, match=r"^bad\.toml: agent\.batch_size: expected at most buffer_size \(100\), got 128$"):
+    text = (scenes_dir() / "cartpole.toml").read_text().replace("buffer_size = 100000", "buffer_size = 50")
+    with pytest.raises(SceneError, match=r"^bad\.toml: agent\.batch_size: expected at most buffer_size \(50\), got 64$"):
         parse_scene(text, source="bad.toml", name="bad")

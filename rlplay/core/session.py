@@ -258,13 +258,16 @@ class Session:
         seed from ``stream`` (see :mod:`rlplay.core.evaluation`): the after-training evaluation and
         the checkpoints while training never share an episode with each other or with training.
         """
+        seeds = [seed + i if seed is not None else episode_seed(self.seed, stream, i) for i in range(first, first + episodes)]
+        if type(self.agent).greedy_batch is not Agent.greedy_batch:
+            return self._evaluate_in_lockstep(seeds)
         env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
         cap = step_limit(env) or EVAL_CAP
         greedy = self.agent.greedy
         returns = []
         try:
-            for i in range(first, first + episodes):
-                obs, _ = env.reset(seed=seed + i if seed is not None else episode_seed(self.seed, stream, i))
+            for episode_seed_ in seeds:
+                obs, _ = env.reset(seed=episode_seed_)
                 total = 0.0
                 for _ in range(cap):
                     obs, reward, terminated, truncated, _ = env.step(greedy(obs))
@@ -274,6 +277,31 @@ class Session:
                 returns.append(total)
         finally:
             env.close()
+        return returns
+
+    def _evaluate_in_lockstep(self, seeds: list[int], width: int = 50) -> list[float]:
+        """Up to ``width`` episodes at a time, one env each, all actions from one forward pass."""
+        returns: list[float] = []
+        for start in range(0, len(seeds), width):
+            envs = [make_env(self.scene, discrete_obs=type(self.agent).tabular) for _ in seeds[start:start + width]]
+            try:
+                obs = [env.reset(seed=s)[0] for env, s in zip(envs, seeds[start:])]
+                totals = [0.0] * len(envs)
+                live = list(range(len(envs)))
+                for _ in range(step_limit(envs[0]) or EVAL_CAP):
+                    still = []
+                    for i, action in zip(live, self.agent.greedy_batch([obs[i] for i in live])):
+                        obs[i], reward, terminated, truncated, _ = envs[i].step(action)
+                        totals[i] += float(reward)
+                        if not (terminated or truncated):
+                            still.append(i)
+                    live = still
+                    if not live:
+                        break
+                returns += totals
+            finally:
+                for env in envs:
+                    env.close()
         return returns
 
     def evaluate_now(self) -> EvalRecord:

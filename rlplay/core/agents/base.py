@@ -99,6 +99,10 @@ class Agent(ABC):
     def greedy(self, obs: Any) -> int:
         """The best action by the agent's current estimate (ε = 0)."""
 
+    def greedy_batch(self, observations: list[Any]) -> list[int]:
+        """``greedy`` for several observations at once (deep agents: one forward pass for all)."""
+        return [self.greedy(obs) for obs in observations]
+
     @abstractmethod
     def learn(self, t: Transition) -> Update:
         """Learn from one transition and say what was done."""

@@ -72,6 +72,14 @@ class DeepAgent(Agent):
         with torch.no_grad():
             return self.networks[name](self.codec.one(obs))[0].numpy()
 
+    def forward_batch(self, name: str, observations: list[Any]) -> np.ndarray:
+        """One network's output for many observations (rows), in one pass."""
+        import torch
+
+        raw = np.asarray([self.codec.raw(obs) for obs in observations])
+        with torch.no_grad():
+            return self.networks[name](self.codec.batch(raw)).numpy()
+
     def forward_every_state(self, name: str) -> np.ndarray | None:
         """One network's output for every state of a grid (states × outputs), or None."""
         import torch
@@ -168,6 +176,9 @@ class PolicyAgent(DeepAgent):
 
     def greedy(self, obs: Any) -> int:
         return int(np.argmax(self.forward("policy", obs)))
+
+    def greedy_batch(self, observations: list[Any]) -> list[int]:
+        return self.forward_batch("policy", observations).argmax(axis=1).tolist()
 
     def view(self, obs: Any) -> AgentView:
         current: dict[str, Any] = {}

@@ -132,6 +132,9 @@ class DQN(DeepAgent):
     def greedy(self, obs: Any) -> int:
         return int(np.argmax(self.forward("q", obs)))
 
+    def greedy_batch(self, observations: list[Any]) -> list[int]:
+        return self.forward_batch("q", observations).argmax(axis=1).tolist()
+
     # --- learning --------------------------------------------------------------------------
     def learn(self, t: Transition) -> Update:
         cfg = self.config
