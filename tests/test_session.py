@@ -189,3 +189,29 @@ def test_evaluate_is_greedy_and_capped():
     assert session.evaluate(2) == [-1000.0, -1000.0]
     lake = Session(load_scene("frozenlake"), algo="q-learning", seed=0)
     assert all(r in (0.0, 1.0) for r in lake.evaluate(20))
+
+
+def test_kept_names_the_evaluation_whose_state_is_kept():
+    from rlplay.core.evaluation import EvalPlan, Evaluations
+
+    evals = Evaluations(EvalPlan(every=10))
+    evals.add([5.0], 10, 1, {"q": 1})  # the best so far, but keep-best is off: nothing kept
+    assert evals.kept is None and evals.best_state is None
+    evals.set_plan(dataclasses.replace(evals.plan, keep_best=True), 10)
+    evals.add([3.0], 20, 2, {"q": 2})  # not better than 5: still nothing kept
+    assert evals.kept is None
+    evals.add([7.0], 30, 3, {"q": 3})
+    assert evals.kept is evals.best and evals.best_state == {"q": 3} and evals.best_counters == (3, 30)
+    evals.set_plan(dataclasses.replace(evals.plan, keep_best=False), 30)
+    evals.add([9.0], 40, 4, {"q": 4})  # a new best while keep-best is off: the kept state stays the 7's
+    assert evals.best.mean == 9.0 and evals.kept.mean == 7.0 and evals.best_state == {"q": 3}
+
+
+def test_the_snapshot_names_the_kept_evaluation():
+    from rlplay.core.scenes import parse_scene
+
+    text = load_scene("cliff").text.replace("[train]", "[train]\neval_every = 200\nkeep_best = true")
+    session = Session(parse_scene(text, source="test", name="cliff"))
+    session.run(steps=1000)
+    snap = session.snapshot
+    assert snap.kept_eval is not None and snap.kept_eval is snap.best_eval and snap.keeps_best

@@ -71,6 +71,8 @@ class Evaluations:
         self.best: EvalRecord | None = None
         self.best_state: dict[str, Any] | None = None
         self.best_counters: tuple[int, int] | None = None  # (episodes, steps) when the best state was kept
+        # The evaluation best_state is from: the best, unless keep_best was off when a better one ran.
+        self.kept: EvalRecord | None = None
         self.solved_at_steps: int | None = None
         self.next_at: int | None = None
         self.schedule(0)
@@ -103,6 +105,7 @@ class Evaluations:
             if plan.keep_best and state is not None:
                 self.best_state = copy.deepcopy(dict(state))  # tensors and arrays copied, not shared
                 self.best_counters = (episodes, steps)
+                self.kept = record
         self.schedule(steps)
         return record
 

@@ -67,6 +67,7 @@ class Snapshot:
     solved_at_steps: int | None = None
     best_eval: EvalRecord | None = None  # the best evaluation so far
     keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
+    kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
 
 
 def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
@@ -317,6 +318,7 @@ class Session:
             markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
+            kept_eval=self.evaluations.kept,
         )
 
     def _extra(self) -> dict[str, Any]:
