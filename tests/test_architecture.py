@@ -74,3 +74,24 @@ def test_no_python_file_over_500_lines():
     assert len(files) > 10
     long = {str(p.relative_to(PACKAGE)): n for p in files if (n := len(p.read_text(encoding="utf-8").splitlines())) > 500}
     assert long == {}
+
+
+def test_no_tui_module_imports_the_app_module():
+    # The app imports its screens; a screen importing the app (even for a type) makes a cycle.
+    # The screens use rlplay.tui.controls.AppControls instead.
+    files = sorted((PACKAGE / "tui").rglob("*.py"))
+    assert len(files) > 10
+    importers = [str(p.relative_to(PACKAGE)) for p in files if "rlplay.tui.app" in _imports(p)]
+    assert importers == []
+
+
+def test_the_app_has_everything_the_screen_asks_of_it():
+    from rlplay.core.scenes import load_scene
+    from rlplay.core.session import Session
+    from rlplay.tui.app import RlplayApp
+    from rlplay.tui.controls import AppControls
+
+    wanted = set(AppControls.__annotations__) | {n for n in vars(AppControls) if not n.startswith("_")}
+    assert {"engine", "hand", "ask_save", "action_quit"} <= wanted
+    app = RlplayApp(Session(load_scene("gridworld")))
+    assert sorted(n for n in wanted if not hasattr(app, n)) == []

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from textual import on
@@ -23,6 +23,7 @@ from textual.widgets import Footer, Header
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
+from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView
 from rlplay.tui.widgets.grid_view import GridView
@@ -33,7 +34,6 @@ from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
     from rlplay.core.session import Session, Snapshot
-    from rlplay.tui.app import RlplayApp
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 OBS_LABELS = {  # gymnasium documents what each number is; these are its names
@@ -108,8 +108,8 @@ class MainScreen(Screen):
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
 
     @property
-    def rl_app(self) -> "RlplayApp":
-        return self.app  # type: ignore[return-value]
+    def rl_app(self) -> AppControls:
+        return cast(AppControls, self.app)
 
     # --- layout ----------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
