@@ -11,6 +11,7 @@ import pytest
 
 from rlplay.core import agents
 from rlplay.core.scenes import parse_scene
+from rlplay.tui.engine import Job
 from tui_support import make_app
 
 # CartPole pinned here, not read from scenes/: the bundled presets change as agents are tuned,
@@ -41,6 +42,37 @@ epsilon_min = 0.02
 solved = 475.0
 """, source="test", name="cartpole-test")
 
+# The bundled grid world, pinned, with a greedy evaluation every 100 steps.
+GRID_EVALS = parse_scene('''
+title = "Grid world"
+description = "A small room with a few walls and a hole."
+seed = 0
+max_steps = 100
+
+[env]
+kind = "grid"
+step_reward = -1.0
+map = """
+S..#..
+.#...#
+.#.H..
+...#.G
+"""
+
+[env.legend]
+H = { type = "hole", reward = -10 }
+
+[agent]
+algo = "q-learning"
+alpha = 0.5
+gamma = 0.95
+epsilon = 0.1
+
+[train]
+solved = -8.0
+eval_every = 100
+''', source="test", name="grid-evals")
+
 WIDE = (120, 36)
 SMALL = (80, 24)
 
@@ -53,6 +85,19 @@ def keys(*pressed: str):
         for key in pressed:
             await pilot.press(key)
             await pilot.app.settle()
+        await pilot.pause()
+
+    return run_before
+
+
+def trained(episodes: int):
+    """A run_before that trains ``episodes`` episodes on the engine thread (deterministic: seeded,
+    a fixed budget, not a fixed time) and waits until they are done and drawn."""
+
+    async def run_before(pilot) -> None:
+        await pilot.pause()
+        pilot.app.engine.submit(Job("call", call=lambda s: s.run(episodes=episodes) and None))
+        await pilot.app.settle()
         await pilot.pause()
 
     return run_before
@@ -114,3 +159,9 @@ def test_small_terminal_layout(snap_compare):
 def test_small_terminal_maze(snap_compare):
     # The largest bundled grid (9×19) still fits whole at 80×24.
     assert snap_compare(make_app("maze"), terminal_size=SMALL, run_before=keys("e"))
+
+
+def test_greedy_evaluations_on_the_reward_plot(snap_compare):
+    # 60 episodes with an evaluation every 100 steps: magenta dots at -100 (the greedy agent
+    # wanders to the step limit) until it finds the 8-step path, then at -8 (solved).
+    assert snap_compare(make_app(GRID_EVALS), terminal_size=WIDE, run_before=trained(60))

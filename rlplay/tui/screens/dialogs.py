@@ -16,7 +16,8 @@ from textual.widgets.option_list import Option
 HELP = (
     "Press space and watch the agent learn: each cell is tinted by its value (red low, green high) "
     "and shows its greedy action as an arrow. The plot shows episode returns with their moving "
-    "average; the green line is the scene's solved level, orange lines mark hyperparameter changes.\n\n"
+    "average; magenta dots (●) are greedy evaluations, the agent playing without exploring. The "
+    "green line is the scene's solved level, orange lines mark hyperparameter changes.\n\n"
     "Step by hand with n (one transition) or e (one episode) to see exactly which update was made. "
     "Edit ε, γ, α or the learning rate while it trains: type digits and press enter, or nudge a "
     "field with [ and ] (or up/down); escape leaves the field. ctrl+p opens the command palette, "

@@ -134,9 +134,7 @@ class MainScreen(Screen):
                         yield AnsiView(ansi, id="ansi")
                     else:
                         yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
-                plot = RewardPlot(solved=scene.solved, id="plot")
-                plot.border_title = "Returns"
-                yield plot
+                yield RewardPlot(solved=scene.solved, id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
                 panel = AgentPanel(session.algo, self.rl_app.algorithms_for(scene), specs(cls.Config),
@@ -203,7 +201,7 @@ class MainScreen(Screen):
         self.query_one(StepInspector).show(snap.last_step)
         now = time.monotonic()
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if self.query_one(RewardPlot).show(snap.history, snap.markers):
+            if self.query_one(RewardPlot).show(snap.history, snap.markers, snap.evaluations):
                 self._last_plot = now
 
     # --- actions ---------------------------------------------------------------------------

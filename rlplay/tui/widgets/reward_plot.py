@@ -1,7 +1,9 @@
-"""Episode returns with a moving average, the scene's reference line, and hyperparameter-change markers.
+"""Episode returns with a moving average, greedy evaluations as dots, the scene's reference line,
+and hyperparameter-change markers.
 
 The session's history is already downsampled (at most ~2000 buckets whatever the run length),
-so a 100,000-episode run costs the same to draw as a 100-episode one.
+and every series is thinned to what the plot's width can show, so a 100,000-episode run costs
+the same to draw as a 100-episode one.
 """
 
 from __future__ import annotations
@@ -11,6 +13,9 @@ from typing import Any, Sequence
 from textual_plotext import PlotextPlot
 
 MAX_MARKERS = 8  # the latest few; more would hide the curve
+TITLE = "Returns"
+EVAL_COLOUR = (200, 80, 220)  # magenta: apart from the return (blue), its mean (green) and the markers (orange)
+EVAL_MARKER = "●"
 
 
 def moving_average(values: Sequence[float], window: int) -> list[float]:
@@ -33,6 +38,10 @@ def thin(episodes: Sequence[int], values: Sequence[float], n: int) -> tuple[list
     return xs, ys
 
 
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#" + "".join(f"{c:02x}" for c in rgb)
+
+
 class RewardPlot(PlotextPlot):
     DEFAULT_CSS = """
     RewardPlot { height: 1fr; min-height: 6; }
@@ -41,33 +50,43 @@ class RewardPlot(PlotextPlot):
     def __init__(self, solved: float | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.solved = solved
+        self.border_title = TITLE
         self._key: tuple | None = None
 
-    def show(self, history: tuple[tuple[int, ...], tuple[float, ...]], markers: tuple[tuple[int, str], ...]) -> bool:
-        """Redraw if the data changed; returns whether it did."""
-        key = (history, markers)
+    def show(self, history: tuple[tuple[int, ...], tuple[float, ...]], markers: tuple[tuple[int, str], ...],
+             evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())) -> bool:
+        """Redraw if the data changed; returns whether it did. ``evaluations``: (training episode,
+        mean greedy return) of each evaluation, on the same episode axis as ``history``."""
+        key = (history, markers, evaluations)
         if key == self._key:
             return False
         self._key = key
         episodes, means = history
+        eval_episodes, eval_means = evaluations
+        # The border title is the legend of the one series a reader cannot guess.
+        self.border_title = f"{TITLE} · [{_hex(EVAL_COLOUR)}]{EVAL_MARKER}[/] greedy eval" if eval_episodes else TITLE
         plt = self.plt
         plt.clear_data()
         plt.xlabel("episode")
         if not episodes:
             plt.title("returns: no episode finished yet")
-            self.refresh()
-            return True
-        # The latest changes by name; older ones stay as lines.
-        plt.title("  ".join(f"{label} @{episode}" for episode, label in markers[-2:]))
-        # Two braille dots per cell across: more points than that only cost drawing time.
-        xs, ys = thin(episodes, means, max(2 * self.size.width, 40))
-        plt.plot(xs, ys, marker="braille")
-        window = max(2, len(ys) // 10)
-        if len(ys) >= 3:
-            plt.plot(xs, moving_average(ys, window), marker="braille")
-        if self.solved is not None:
-            plt.hline(self.solved, "green")
-        for episode, _label in markers[-MAX_MARKERS:]:
-            plt.vline(max(episode, episodes[0]), "orange")
+        else:
+            # The latest changes by name; older ones stay as lines.
+            plt.title("  ".join(f"{label} @{episode}" for episode, label in markers[-2:]))
+            # Two braille dots per cell across: more points than that only cost drawing time.
+            xs, ys = thin(episodes, means, max(2 * self.size.width, 40))
+            plt.plot(xs, ys, marker="braille")
+            window = max(2, len(ys) // 10)
+            if len(ys) >= 3:
+                plt.plot(xs, moving_average(ys, window), marker="braille")
+        if eval_episodes:
+            # One dot per cell across, drawn last so the lines never hide it.
+            xs, ys = thin(eval_episodes, eval_means, max(self.size.width, 20))
+            plt.scatter(xs, ys, marker=EVAL_MARKER, color=EVAL_COLOUR)
+        if episodes:
+            if self.solved is not None:
+                plt.hline(self.solved, "green")
+            for episode, _label in markers[-MAX_MARKERS:]:
+                plt.vline(max(episode, episodes[0]), "orange")
         self.refresh()
         return True
