@@ -198,13 +198,15 @@ def test_kept_names_the_evaluation_whose_state_is_kept():
     evals.add([5.0], 10, 1, {"q": 1})  # the best so far, but keep-best is off: nothing kept
     assert evals.kept is None and evals.best_state is None
     evals.set_plan(dataclasses.replace(evals.plan, keep_best=True), 10)
-    evals.add([3.0], 20, 2, {"q": 2})  # not better than 5: still nothing kept
-    assert evals.kept is None
-    evals.add([7.0], 30, 3, {"q": 3})
-    assert evals.kept is evals.best and evals.best_state == {"q": 3} and evals.best_counters == (3, 30)
-    evals.set_plan(dataclasses.replace(evals.plan, keep_best=False), 30)
-    evals.add([9.0], 40, 4, {"q": 4})  # a new best while keep-best is off: the kept state stays the 7's
-    assert evals.best.mean == 9.0 and evals.kept.mean == 7.0 and evals.best_state == {"q": 3}
+    evals.add([3.0], 20, 2, {"q": 2})  # the first with keep-best on is kept, though 5 was better
+    assert evals.kept.mean == 3.0 and evals.best.mean == 5.0 and evals.best_counters == (2, 20)
+    evals.add([3.0], 30, 3, {"q": 3})  # a tie keeps the earlier one
+    assert evals.best_state == {"q": 2}
+    evals.add([7.0], 40, 4, {"q": 4})
+    assert evals.kept is evals.best and evals.best_state == {"q": 4} and evals.best_counters == (4, 40)
+    evals.set_plan(dataclasses.replace(evals.plan, keep_best=False), 40)
+    evals.add([9.0], 50, 5, {"q": 5})  # a new best while keep-best is off: the kept state stays the 7's
+    assert evals.best.mean == 9.0 and evals.kept.mean == 7.0 and evals.best_state == {"q": 4}
 
 
 def test_the_snapshot_names_the_kept_evaluation():

@@ -90,7 +90,8 @@ class Evaluations:
         return self.next_at is not None and steps >= self.next_at
 
     def add(self, returns: list[float], steps: int, episodes: int, state: Mapping[str, Any] | None) -> EvalRecord:
-        """Record an evaluation; ``state`` (the agent's state_dict) is copied if this is the best so far."""
+        """Record an evaluation; ``state`` (the agent's state_dict) is copied if this is the best so far
+        of those made with keep_best on (with it on throughout: the best so far)."""
         plan = self.plan
         mean = sum(returns) / len(returns)
         self.count += 1
@@ -102,10 +103,12 @@ class Evaluations:
             self.solved_at_steps = steps
         if self.best is None or mean > self.best.mean:
             self.best = record
-            if plan.keep_best and state is not None:
-                self.best_state = copy.deepcopy(dict(state))  # tensors and arrays copied, not shared
-                self.best_counters = (episodes, steps)
-                self.kept = record
+        # Against the kept one, not the best: keep_best turned on after a best that cannot be beaten
+        # (a solved grid's -8) still keeps an agent.
+        if plan.keep_best and state is not None and (self.kept is None or mean > self.kept.mean):
+            self.best_state = copy.deepcopy(dict(state))  # tensors and arrays copied, not shared
+            self.best_counters = (episodes, steps)
+            self.kept = record
         self.schedule(steps)
         return record
 

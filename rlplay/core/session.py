@@ -297,7 +297,7 @@ class Session:
             return None
         self.agent.load_state_dict(evals.best_state)
         self.snapshot = self._make_snapshot(None)
-        return evals.best
+        return evals.kept
 
     # --- snapshots -------------------------------------------------------------------------
     def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
