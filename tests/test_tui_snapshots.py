@@ -12,7 +12,7 @@ import pytest
 from rlplay.core import agents
 from rlplay.core.scenes import parse_scene
 from rlplay.tui.engine import Job
-from tui_support import make_app
+from tui_support import grid_scene, make_app
 
 # CartPole pinned here, not read from scenes/: the bundled presets change as agents are tuned,
 # and these pictures are of the app, not of a preset.
@@ -41,37 +41,6 @@ epsilon_min = 0.02
 [train]
 solved = 475.0
 """, source="test", name="cartpole-test")
-
-# The bundled grid world, pinned, with a greedy evaluation every 100 steps.
-GRID_EVALS = parse_scene('''
-title = "Grid world"
-description = "A small room with a few walls and a hole."
-seed = 0
-max_steps = 100
-
-[env]
-kind = "grid"
-step_reward = -1.0
-map = """
-S..#..
-.#...#
-.#.H..
-...#.G
-"""
-
-[env.legend]
-H = { type = "hole", reward = -10 }
-
-[agent]
-algo = "q-learning"
-alpha = 0.5
-gamma = 0.95
-epsilon = 0.1
-
-[train]
-solved = -8.0
-eval_every = 100
-''', source="test", name="grid-evals")
 
 WIDE = (120, 36)
 SMALL = (80, 24)
@@ -164,4 +133,14 @@ def test_small_terminal_maze(snap_compare):
 def test_greedy_evaluations_on_the_reward_plot(snap_compare):
     # 60 episodes with an evaluation every 100 steps: magenta dots at -100 (the greedy agent
     # wanders to the step limit) until it finds the 8-step path, then at -8 (solved).
-    assert snap_compare(make_app(GRID_EVALS), terminal_size=WIDE, run_before=trained(60))
+    assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=WIDE, run_before=trained(60))
+
+
+def test_keep_best_on_a_small_terminal(snap_compare):
+    # b, then the same 60 episodes: the status bar's second line says s saves the best evaluation.
+    async def run_before(pilot) -> None:
+        await keys("b")(pilot)
+        pilot.app.clear_notifications()  # a toast that may or may not have timed out: not in the picture
+        await trained(60)(pilot)
+
+    assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=SMALL, run_before=run_before)

@@ -7,8 +7,45 @@ from typing import Callable
 
 import pytest
 
-from rlplay.core.scenes import Scene, load_scene
+from rlplay.core.scenes import Scene, load_scene, parse_scene
 from rlplay.core.session import Session
+
+
+# The bundled grid world, pinned: the bundled presets change as agents are tuned, and the TUI
+# tests are of the app, not of a preset. ``grid_scene(eval_every=100)`` adds [train] settings.
+GRID = '''
+title = "Grid world"
+description = "A small room with a few walls and a hole."
+seed = 0
+max_steps = 100
+
+[env]
+kind = "grid"
+step_reward = -1.0
+map = """
+S..#..
+.#...#
+.#.H..
+...#.G
+"""
+
+[env.legend]
+H = { type = "hole", reward = -10 }
+
+[agent]
+algo = "q-learning"
+alpha = 0.5
+gamma = 0.95
+epsilon = 0.1
+
+[train]
+solved = -8.0
+'''
+
+
+def grid_scene(**train) -> Scene:
+    lines = "".join(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n" for k, v in train.items())
+    return parse_scene(GRID + lines, source="test", name="grid-test")
 
 
 def make_app(scene: "str | Scene" = "gridworld", speed: float | None = None, **session_kwargs):

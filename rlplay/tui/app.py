@@ -22,6 +22,7 @@ from rlplay.core.params import specs
 from rlplay.core.scenes import Scene, bundled_names, load_scene
 from rlplay.core.session import Session
 from rlplay.tui.engine import Engine, Job
+from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, ScenePicker
 from rlplay.tui.screens.main import MainScreen
 
@@ -66,6 +67,7 @@ class RlplayApp(App):
         self.shown_session: Session | None = session  # the session the screen is composed for
         self._fits: dict[str, list[str]] = {}
         self.last_path: str | None = None
+        self.keep_best: bool | None = None  # set by the b key and kept for every new session; None: the scene's
 
     @property
     def session(self) -> Session:
@@ -131,7 +133,15 @@ class RlplayApp(App):
     def _replace(self, build, label: str, resume_on_error: bool) -> None:
         was = self.pause()
         self._resume_on_error = was and resume_on_error  # before submitting: the job may fail at once
-        self.engine.submit(Job("call", call=build, label=label))
+        keep_best = self.keep_best
+
+        def build_keeping_settings(s: Session) -> Session:
+            new = build(s)
+            if keep_best is not None and new.evaluations.plan.keep_best != keep_best:
+                set_keep_best(new, keep_best)
+            return new
+
+        self.engine.submit(Job("call", call=build_keeping_settings, label=label))
 
     def reset_agent(self) -> None:
         self._replace(lambda s: Session(s.scene, s.algo, dict(s.params), s.seed), "Agent reset", False)
@@ -145,12 +155,22 @@ class RlplayApp(App):
     def switch_scene(self, ref: str) -> None:
         self._replace(lambda s: Session(load_scene(ref)), f"Scene: {ref}", True)
 
-    def save(self, path: str) -> None:
+    def _between_runs(self, call) -> None:
+        """Run ``call`` on the session between two training runs: pause, call, carry on if it ran."""
         was = self.pause()
-        self.last_path = path
-        self.engine.submit(Job("call", call=lambda s: s.save(path), label=f"Saved {path}"))
+        self.engine.submit(Job("call", call=call))
         if was:
             self.engine.submit(Job("train", rate=self.speed))
+
+    def save(self, path: str) -> None:
+        """Save what the status bar says ``s`` saves: the kept best evaluation's agent, or the current one."""
+        self.last_path = path
+        self._between_runs(lambda s: save_agent(s, path))
+
+    def toggle_keep_best(self) -> None:
+        current = self.keep_best if self.keep_best is not None else self.session.snapshot.keeps_best
+        on = self.keep_best = not current
+        self._between_runs(lambda s: set_keep_best(s, on))
 
     def load(self, path: str) -> None:
         self.last_path = path
@@ -195,7 +215,9 @@ class RlplayApp(App):
         yield SystemCommand("Step", "One transition by hand (n)", lambda: self.hand("step"))
         yield SystemCommand("Episode", "One episode by hand (e)", lambda: self.hand("episode"))
         yield SystemCommand("Reset agent", "A fresh agent; scene and hyperparameters stay (r)", self.reset_agent)
-        yield SystemCommand("Save agent", "Save the agent to a file (s)", self.ask_save)
+        yield SystemCommand("Save agent", "Save the agent to a file; the status bar says which (s)", self.ask_save)
+        yield SystemCommand("Keep best", "Keep the best evaluation's agent for s to save; again to stop (b)",
+                            self.toggle_keep_best)
         yield SystemCommand("Load agent", "Load a saved agent (l)", self.ask_load)
         yield SystemCommand("Change scene", "Pick a scene or open a scene file (c)", self.ask_scene)
         for name in bundled_names():
@@ -235,8 +257,8 @@ class RlplayApp(App):
 
     def on_job_done(self, message: JobDone) -> None:
         job = message.job
-        if job.kind == "call" and job.label.startswith("Saved") and not job.failed:
-            self.notify(job.label, timeout=3)
+        if job.kind == "call" and not job.failed and isinstance(job.result, str):
+            self.notify(job.result, timeout=4)
         self._poll()
 
     # --- tests and benchmarks --------------------------------------------------------------

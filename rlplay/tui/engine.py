@@ -15,7 +15,7 @@ import queue
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 from rlplay.core.session import Session
 
@@ -50,10 +50,11 @@ def fair(stop: Callable[[], bool]) -> Callable[[], bool]:
 class Job:
     kind: str  # "train", "step", "episode", "call"
     rate: float | None = None  # train: steps per second, None flat out
-    call: Callable[[Session], Session | None] | None = None  # "call": may return a new session
+    call: Callable[[Session], Any] | None = None  # "call": may return a new session, or a note
     label: str = ""
     stop: threading.Event = field(default_factory=threading.Event)
     failed: bool = False
+    result: Any = None  # what "call" returned: a note (str) is shown when the job is done
 
 
 class Engine:
@@ -149,7 +150,7 @@ class Engine:
                     break
         elif job.kind == "call":
             assert job.call is not None
-            new = job.call(session)
+            new = job.result = job.call(session)
             if isinstance(new, Session) and new is not session:
                 self.session = new
                 session.close()

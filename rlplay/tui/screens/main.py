@@ -89,6 +89,7 @@ class MainScreen(Screen):
         _key("p", "toggle('show_policy')", "arrows"),
         _key("t", "toggle('show_trail')", "trail", show=False),
         _key("s", "save", "save"),
+        _key("b", "keep_best", "keep best"),
         _key("l", "load", "load"),
         _key("c", "change_scene", "scene"),
         _key("a", "choose_algorithm", "algorithm", show=False),
@@ -241,6 +242,10 @@ class MainScreen(Screen):
     def action_save(self) -> None:
         self._acted()
         self.rl_app.ask_save()
+
+    def action_keep_best(self) -> None:
+        self._acted()
+        self.rl_app.toggle_keep_best()
 
     def action_load(self) -> None:
         self._acted()

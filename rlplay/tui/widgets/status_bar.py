@@ -1,4 +1,6 @@
-"""One line: running or paused, episode, steps, last return, mean of the last 100, ε, steps/s."""
+"""Running or paused, episode, steps, last return, mean of the last 100, ε, steps/s; and, once
+there are greedy evaluations or keep-best is on, a second line: the latest and best evaluation,
+when it was solved, and what ``s`` saves."""
 
 from __future__ import annotations
 
@@ -8,7 +10,11 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from rlplay.tui.saving import describe, saved_eval
 from rlplay.tui.widgets.palette import fmt
+
+BADGE_WIDTH = 11  # " ▶ running ": on a wide bar the second line starts under the first one's fields
+WIDE = 100
 
 
 def speed_label(rate: float | None) -> str:
@@ -18,6 +24,7 @@ def speed_label(rate: float | None) -> str:
 class StatusBar(Widget):
     DEFAULT_CSS = """
     StatusBar { height: 1; background: $panel; color: $text; }
+    StatusBar.-evals { height: 2; }
     """
 
     running: reactive[bool] = reactive(False)
@@ -26,12 +33,15 @@ class StatusBar(Widget):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._fields: tuple = ()
+        self._evals: tuple | None = None
 
     def show(self, snap: Any) -> None:
         fields = (snap.episodes, snap.steps, snap.last_return, snap.mean_return_100, snap.epsilon,
                   round(snap.steps_per_second) if self.running else None)
-        if fields != self._fields:
-            self._fields = fields
+        evals = eval_fields(snap)
+        if fields != self._fields or evals != self._evals:
+            self._fields, self._evals = fields, evals
+            self.set_class(evals is not None, "-evals")
             self.refresh()
 
     def render(self) -> Text:
@@ -51,4 +61,41 @@ class StatusBar(Widget):
         for name, value in parts:
             text.append(f"  {name} " if name != "Episode" else f" {name} ", "dim")
             text.append(value, "bold")
-        return text
+        if self._evals is None:
+            return text
+        # Two lines, each cut to the width: a long first line must not wrap over the second.
+        width = self.size.width
+        second = Text(" " * BADGE_WIDTH if width >= WIDE else "")
+        second.append_text(eval_line(*self._evals))
+        for line in (text, second):
+            line.truncate(width, overflow="ellipsis")
+        return Text("\n").join((text, second))
+
+
+def eval_fields(snap: Any) -> tuple | None:
+    """What the second line shows, or None for no second line (no evaluation, keep-best off)."""
+    means = snap.evaluations[1]
+    if not means and not snap.keeps_best:
+        return None
+    best = snap.best_eval
+    saved = saved_eval(snap.keeps_best, snap.kept_eval)
+    return (means[-1] if means else None, best.mean if best else None, snap.solved_at_steps,
+            describe(saved, best), snap.keeps_best, snap.keeps_best and saved is None)
+
+
+def eval_line(latest: float | None, best: float | None, solved_at: int | None, saves: str, keeps_best: bool,
+              waiting: bool) -> Text:
+    text = Text(no_wrap=True, overflow="ellipsis")
+    text.append(" eval ", "dim")
+    text.append(fmt(latest), "bold")
+    text.append(" · best ", "dim")
+    text.append(fmt(best), "bold")
+    if solved_at is not None:
+        text.append(f"  solved at {solved_at:,}", "bold green")
+    text.append("  s saves: ", "dim")
+    text.append(saves, "bold")
+    if waiting:
+        text.append(" (keep best: none kept yet)", "dim")
+    elif not keeps_best:
+        text.append(" (b keeps the best)", "dim")
+    return text
