@@ -11,7 +11,8 @@ import pytest
 
 from rlplay.core import agents
 from rlplay.core.scenes import parse_scene
-from tui_support import make_app
+from rlplay.tui.engine import Job
+from tui_support import grid_scene, make_app
 
 # CartPole pinned here, not read from scenes/: the bundled presets change as agents are tuned,
 # and these pictures are of the app, not of a preset.
@@ -53,6 +54,19 @@ def keys(*pressed: str):
         for key in pressed:
             await pilot.press(key)
             await pilot.app.settle()
+        await pilot.pause()
+
+    return run_before
+
+
+def trained(episodes: int):
+    """A run_before that trains ``episodes`` episodes on the engine thread (deterministic: seeded,
+    a fixed budget, not a fixed time) and waits until they are done and drawn."""
+
+    async def run_before(pilot) -> None:
+        await pilot.pause()
+        pilot.app.engine.submit(Job("call", call=lambda s: s.run(episodes=episodes) and None))
+        await pilot.app.settle()
         await pilot.pause()
 
     return run_before
@@ -114,3 +128,19 @@ def test_small_terminal_layout(snap_compare):
 def test_small_terminal_maze(snap_compare):
     # The largest bundled grid (9×19) still fits whole at 80×24.
     assert snap_compare(make_app("maze"), terminal_size=SMALL, run_before=keys("e"))
+
+
+def test_greedy_evaluations_on_the_reward_plot(snap_compare):
+    # 60 episodes with an evaluation every 100 steps: magenta dots at -100 (the greedy agent
+    # wanders to the step limit) until it finds the 8-step path, then at -8 (solved).
+    assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=WIDE, run_before=trained(60))
+
+
+def test_keep_best_on_a_small_terminal(snap_compare):
+    # b, then the same 60 episodes: the status bar's second line says s saves the best evaluation.
+    async def run_before(pilot) -> None:
+        await keys("b")(pilot)
+        pilot.app.clear_notifications()  # a toast that may or may not have timed out: not in the picture
+        await trained(60)(pilot)
+
+    assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=SMALL, run_before=run_before)

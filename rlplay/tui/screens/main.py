@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from textual import on
@@ -23,6 +23,7 @@ from textual.widgets import Footer, Header
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
+from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView
 from rlplay.tui.widgets.grid_view import GridView
@@ -33,7 +34,6 @@ from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
     from rlplay.core.session import Session, Snapshot
-    from rlplay.tui.app import RlplayApp
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 OBS_LABELS = {  # gymnasium documents what each number is; these are its names
@@ -89,6 +89,7 @@ class MainScreen(Screen):
         _key("p", "toggle('show_policy')", "arrows"),
         _key("t", "toggle('show_trail')", "trail", show=False),
         _key("s", "save", "save"),
+        _key("b", "keep_best", "keep best"),
         _key("l", "load", "load"),
         _key("c", "change_scene", "scene"),
         _key("a", "choose_algorithm", "algorithm", show=False),
@@ -108,8 +109,8 @@ class MainScreen(Screen):
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
 
     @property
-    def rl_app(self) -> "RlplayApp":
-        return self.app  # type: ignore[return-value]
+    def rl_app(self) -> AppControls:
+        return cast(AppControls, self.app)
 
     # --- layout ----------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -134,9 +135,7 @@ class MainScreen(Screen):
                         yield AnsiView(ansi, id="ansi")
                     else:
                         yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
-                plot = RewardPlot(solved=scene.solved, id="plot")
-                plot.border_title = "Returns"
-                yield plot
+                yield RewardPlot(solved=scene.solved, id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
                 panel = AgentPanel(session.algo, self.rl_app.algorithms_for(scene), specs(cls.Config),
@@ -203,7 +202,7 @@ class MainScreen(Screen):
         self.query_one(StepInspector).show(snap.last_step)
         now = time.monotonic()
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if self.query_one(RewardPlot).show(snap.history, snap.markers):
+            if self.query_one(RewardPlot).show(snap.history, snap.markers, snap.evaluations):
                 self._last_plot = now
 
     # --- actions ---------------------------------------------------------------------------
@@ -243,6 +242,10 @@ class MainScreen(Screen):
     def action_save(self) -> None:
         self._acted()
         self.rl_app.ask_save()
+
+    def action_keep_best(self) -> None:
+        self._acted()
+        self.rl_app.toggle_keep_best()
 
     def action_load(self) -> None:
         self._acted()
