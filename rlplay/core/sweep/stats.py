@@ -1,0 +1,186 @@
+"""A sweep's summary per configuration: over seeds, as Agarwal et al. (2021) ask for RL results.
+
+The score of a run is its final greedy evaluation (``eval_mean_return``). Per configuration:
+the mean, the interquartile mean (the mean of the middle half: ``scipy.stats.trim_mean(x, 0.25)``)
+with a 95% percentile-bootstrap confidence interval from ``scipy.stats.bootstrap`` with a fixed
+seed (so the same runs print the same interval), the share of runs whose score reaches the
+scene's ``solved`` level, the median ``solved_at_steps`` and wall time, and a learning curve:
+each run's episode returns averaged into bins of env steps, then the mean over seeds with its
+25-75% band. scipy is the optional ``stats`` extra; without it there is no interval, and the
+IQM is computed here the way ``trim_mean`` does it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from rlplay.core.sweep.grid import config_labels, run_id
+from rlplay.core.training import RunSpec
+
+BOOTSTRAP_SEED = 0
+CURVE_POINTS = 50
+STATS_HINT = "pip install 'rlplay[stats]'"
+
+
+def has_scipy() -> bool:
+    try:
+        import scipy.stats  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def iqm(values: list[float]) -> float | None:
+    if not values:
+        return None
+    try:
+        from scipy.stats import trim_mean
+    except ImportError:  # the same cut as trim_mean: int(n / 4) from each end of the sorted values
+        x = np.sort(np.asarray(values, dtype=float))
+        cut = int(0.25 * len(x))
+        return float(x[cut:len(x) - cut].mean())
+    return float(trim_mean(np.asarray(values, dtype=float), 0.25))
+
+
+def iqm_ci(values: list[float], confidence: float = 0.95) -> tuple[float, float] | None:
+    """The IQM's percentile-bootstrap interval; None with fewer than 2 values or without scipy."""
+    if len(values) < 2 or not has_scipy():
+        return None
+    from scipy.stats import bootstrap, trim_mean
+
+    result = bootstrap((np.asarray(values, dtype=float),), lambda a, axis: trim_mean(a, 0.25, axis=axis),
+                       confidence_level=confidence, method="percentile",
+                       rng=np.random.default_rng(BOOTSTRAP_SEED))
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+@dataclass(frozen=True)
+class Curve:
+    """A configuration's learning curve: env steps, and the mean and 25%/75% over its seeds."""
+
+    steps: tuple[float, ...]
+    mean: tuple[float, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    runs: int
+
+
+def episode_returns(metrics_text: str) -> tuple[np.ndarray, np.ndarray]:
+    """(env steps at each episode's end, its return) from a --metrics file; evaluation lines skipped."""
+    steps, returns = [], []
+    for line in metrics_text.splitlines():
+        if line.strip():
+            row = json.loads(line)
+            if "eval" not in row:
+                steps.append(row["steps"])
+                returns.append(row["return"])
+    return np.asarray(steps, dtype=float), np.asarray(returns, dtype=float)
+
+
+def learning_curve(metrics_texts: list[str], points: int = CURVE_POINTS) -> Curve | None:
+    """Each run's returns averaged per bin of env steps (up to where the shortest run ends), over runs."""
+    series = [s for s in map(episode_returns, metrics_texts) if len(s[0])]
+    if not series:
+        return None
+    end = min(steps[-1] for steps, _ in series)
+    edges = np.linspace(0.0, end, points + 1)
+    binned = []
+    for steps, returns in series:
+        keep = steps <= end
+        index = np.clip(np.searchsorted(edges, steps[keep], side="left") - 1, 0, points - 1)
+        counts = np.bincount(index, minlength=points)
+        sums = np.bincount(index, weights=returns[keep], minlength=points)
+        means = np.full(points, np.nan)
+        np.divide(sums, counts, out=means, where=counts > 0)
+        binned.append(_fill_gaps(means))
+    grid = np.vstack(binned)
+    low, high = np.percentile(grid, [25, 75], axis=0)
+    return Curve(tuple(edges[1:].tolist()), tuple(grid.mean(axis=0).tolist()), tuple(low.tolist()),
+                 tuple(high.tolist()), len(binned))
+
+
+def _fill_gaps(values: np.ndarray) -> np.ndarray:
+    """A bin no episode ended in takes the last value before it (the first bins: the first value)."""
+    filled = values.copy()
+    seen = np.flatnonzero(~np.isnan(filled))
+    filled[: seen[0]] = filled[seen[0]]
+    for i in range(seen[0] + 1, len(filled)):
+        if np.isnan(filled[i]):
+            filled[i] = filled[i - 1]
+    return filled
+
+
+@dataclass
+class ConfigSummary:
+    labels: dict[str, Any]  # algo and each setting's value
+    runs: int = 0  # finished without an error
+    failed: int = 0
+    missing: int = 0  # in the grid, not recorded yet (cancelled, not started)
+    scores: list[float] = field(default_factory=list)
+    mean: float | None = None
+    iqm: float | None = None
+    ci: tuple[float, float] | None = None
+    solved: int | None = None  # runs whose score reached the scene's level; None: the scene has none
+    median_solved_at_steps: float | None = None
+    median_wall_seconds: float | None = None
+    curve: Curve | None = None
+
+    @property
+    def solve_rate(self) -> float | None:
+        total = self.runs + self.failed
+        return self.solved / total if self.solved is not None and total else None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"labels": self.labels, "runs": self.runs, "failed": self.failed, "missing": self.missing,
+                "mean": self.mean, "iqm": self.iqm, "ci_low": self.ci[0] if self.ci else None,
+                "ci_high": self.ci[1] if self.ci else None, "solve_rate": self.solve_rate,
+                "median_solved_at_steps": self.median_solved_at_steps,
+                "median_wall_seconds": self.median_wall_seconds}
+
+
+def summarise(runs: list[RunSpec], records: Mapping[str, dict], solved: float | None,
+              metrics_text: Callable[[dict], str | None] | None = None) -> list[ConfigSummary]:
+    """One summary per configuration of the grid ``runs``, in grid order, from their records."""
+    groups: dict[str, ConfigSummary] = {}
+    texts: dict[str, list[str]] = {}
+    walls: dict[str, list[float]] = {}
+    solved_at: dict[str, list[int]] = {}
+    for spec in runs:
+        labels = config_labels(spec.labels)
+        key = json.dumps(labels)
+        summary = groups.setdefault(key, ConfigSummary(labels, solved=None if solved is None else 0))
+        record = records.get(run_id(spec.labels))
+        if record is None:
+            summary.missing += 1
+            continue
+        if "error" in record:
+            summary.failed += 1
+            continue
+        summary.runs += 1
+        walls.setdefault(key, []).append(record["wall_seconds"])
+        if record.get("solved_at_steps") is not None:
+            solved_at.setdefault(key, []).append(record["solved_at_steps"])
+        score = record.get("eval_mean_return")
+        if score is not None:
+            summary.scores.append(score)
+            if solved is not None and score >= solved:
+                summary.solved += 1
+        text = metrics_text(record) if metrics_text else None
+        if text:
+            texts.setdefault(key, []).append(text)
+    for key, summary in groups.items():
+        if summary.scores:
+            summary.mean = float(np.mean(summary.scores))
+            summary.iqm = iqm(summary.scores)
+            summary.ci = iqm_ci(summary.scores)
+        if key in walls:
+            summary.median_wall_seconds = round(float(np.median(walls[key])), 4)
+        if key in solved_at:
+            summary.median_solved_at_steps = float(np.median(solved_at[key]))
+        if key in texts:
+            summary.curve = learning_curve(texts[key])
+    return list(groups.values())
