@@ -1,4 +1,4 @@
-"""The ``rlplay`` command: the playground (default), and headless train / eval / scenes / check.
+"""The ``rlplay`` command: the playground (default), and headless train / sweep / eval / scenes / check.
 
 Heavy modules (the engine, rich, Textual, torch) are imported inside the commands, so
 ``rlplay --help`` stays instant.
@@ -16,11 +16,18 @@ HYPER_FLAGS = ("epsilon", "gamma", "alpha", "lr")
 def _add_hyper_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", metavar="NAME", help="algorithm (default: the scene's preset)")
     p.add_argument("--seed", type=int, metavar="N", help="random seed (default: the scene's)")
-    p.add_argument("--epsilon", metavar="X", help="exploration rate ε")
-    p.add_argument("--gamma", metavar="X", help="discount factor γ")
-    p.add_argument("--alpha", metavar="X", help="step size α (tabular)")
-    p.add_argument("--lr", metavar="X", help="learning rate (deep agents)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="any other hyperparameter; repeatable")
+    _add_setting_flags(p)
+
+
+def _add_setting_flags(p: argparse.ArgumentParser, lists: bool = False) -> None:
+    """The hyperparameter flags; ``lists``: each takes values separated by commas (a sweep)."""
+    x = "X[,X...]" if lists else "X"
+    p.add_argument("--epsilon", metavar=x, help="exploration rate ε")
+    p.add_argument("--gamma", metavar=x, help="discount factor γ")
+    p.add_argument("--alpha", metavar=x, help="step size α (tabular)")
+    p.add_argument("--lr", metavar=x, help="learning rate (deep agents)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=V1,V2,..." if lists else "NAME=VALUE",
+                   help="any other hyperparameter; repeatable")
 
 
 def _add_eval_flags(p: argparse.ArgumentParser) -> None:
@@ -55,6 +62,24 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--save", metavar="FILE", help="save the trained agent")
     train.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
     train.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    sweep = sub.add_parser("sweep", help="train many seeds and settings at once and compare them", description=(
+        "Train every combination of --algo, each setting's list of values and --seeds, each run "
+        "exactly as `rlplay train` would, on every core; then a table and a "
+        "learning-curve chart per configuration."))
+    sweep.add_argument("scene", help="bundled scene name or a .toml file")
+    sweep.add_argument("--algo", metavar="A[,B...]", help="algorithms (default: the scene's preset)")
+    sweep.add_argument("--seeds", default="0-9", metavar="0-19|3,5,8", help="seeds: a range, a list or both (default: 0-9)")
+    _add_setting_flags(sweep, lists=True)
+    sweep.add_argument("--episodes", type=int, metavar="N", help="episodes per run")
+    sweep.add_argument("--steps", type=int, metavar="N", help="env steps per run")
+    sweep.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes after each run: its score (default: the scene's)")
+    _add_eval_flags(sweep)
+    sweep.add_argument("--workers", type=int, metavar="N", help="runs at once, one process each (default: the CPU count)")
+    sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder: runs.jsonl, metrics/, summary.csv")
+    sweep.add_argument("--resume", action="store_true", help="carry on the sweep in DIR, skipping the runs it has")
+    sweep.add_argument("--json", action="store_true", help="print the summary as JSON instead of the table and chart")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
 
     ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
     ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")
@@ -146,6 +171,12 @@ def cmd_train(args: argparse.Namespace) -> int:
     return train(args, spec, spec.session())
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from rlplay.cli_sweep import sweep
+
+    return sweep(args)
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
     import json
 
@@ -199,4 +230,4 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 2 if bad else 0
 
 
-COMMANDS = {"play": cmd_play, "train": cmd_train, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
+COMMANDS = {"play": cmd_play, "train": cmd_train, "sweep": cmd_sweep, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
