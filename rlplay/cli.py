@@ -65,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser("sweep", help="train many seeds and settings at once and compare them", description=(
         "Train every combination of --algo, each setting's list of values and --seeds, each run "
-        "exactly as `rlplay train` would, on every core; then a table and a "
+        "exactly as `rlplay train` would, on every core or a Ray cluster; then a table and a "
         "learning-curve chart per configuration."))
     sweep.add_argument("scene", help="bundled scene name or a .toml file")
     sweep.add_argument("--algo", metavar="A[,B...]", help="algorithms (default: the scene's preset)")
@@ -75,7 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--steps", type=int, metavar="N", help="env steps per run")
     sweep.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes after each run: its score (default: the scene's)")
     _add_eval_flags(sweep)
-    sweep.add_argument("--workers", type=int, metavar="N", help="runs at once, one process each (default: the CPU count)")
+    sweep.add_argument("--workers", type=int, metavar="N", help="runs at once: local processes, or the CPUs of a local Ray (default: the CPU count)")
+    sweep.add_argument("--backend", choices=("local", "ray"), default="local", help="where runs run (default: local)")
+    sweep.add_argument("--ray-address", metavar="ADDR", help="an existing Ray cluster, e.g. HOST:6379 (default: start a local Ray)")
     sweep.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder: runs.jsonl, metrics/, summary.csv")
     sweep.add_argument("--resume", action="store_true", help="carry on the sweep in DIR, skipping the runs it has")
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON instead of the table and chart")

@@ -1,4 +1,4 @@
-"""``rlplay sweep``: a grid of ``rlplay train`` runs on every core, then a table and a chart.
+"""``rlplay sweep``: a grid of ``rlplay train`` runs on a backend, then a table and a chart.
 
 Ctrl-C once: nothing more is started, the runs in flight are cancelled (they run again with
 ``--resume``), every finished run stays in --out, and the summary covers those; exit 130.
@@ -64,14 +64,19 @@ def sweep(args: Any) -> int:
 
 
 def _sweep(args: Any, stop: threading.Event) -> int:
-    from rlplay.core.sweep.local import LocalBackend
-    from rlplay.core.sweep.runner import SweepResult, run_sweep
+    from rlplay.core.sweep.runner import SweepResult, open_backend, run_sweep
 
     spec = sweep_spec(args)
     runs = spec.check()
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
         raise RlplayError(f"--workers: expected a whole number >= 1, got {workers}")
+    if args.ray_address and args.backend != "ray":
+        raise RlplayError("--ray-address: only with --backend ray")
+    if args.backend == "ray":
+        from rlplay.core.sweep.ray_backend import import_ray
+
+        import_ray()
     store = SweepDir(args.out)
     done = store.check(spec.identity(), resume=args.resume)  # nothing written until the backend is up
     todo = [r for r in runs if run_id(r.labels) not in done]
@@ -80,12 +85,12 @@ def _sweep(args: Any, stop: threading.Event) -> int:
     try:
         with progress:
             if todo:
-                backend = LocalBackend(min(workers, len(todo)))
+                backend = open_backend(args.backend, min(workers, len(todo)), args.ray_address)
                 store.create(spec.identity())
                 result = run_sweep(todo, backend, store, stop=progress.watch(stop), on_record=progress.record)
         if backend is not None:
             backend.close()
-    except BaseException:  # a second Ctrl-C, a bug: no worker may outlive us
+    except BaseException:  # a second Ctrl-C, a bad --ray-address, a bug: no worker may outlive us
         if backend is not None:
             backend.close(abort=True)
         raise

@@ -45,6 +45,7 @@ def lines(path: Path) -> list[dict]:
     (["--set", "alpha"], ["NAME=VALUE"]),
     (["--episodes", "0"], ["--episodes", "1"]),
     (["--workers", "0"], ["--workers", ">= 1"]),
+    (["--ray-address", "127.0.0.1:1"], ["--ray-address", "--backend ray"]),
 ])
 def test_bad_input_exits_2_with_one_line_before_anything_starts(tmp_path, args, words):
     out = tmp_path / "out"
@@ -52,12 +53,21 @@ def test_bad_input_exits_2_with_one_line_before_anything_starts(tmp_path, args, 
     assert not out.exists()
 
 
+def test_ray_backend_without_ray_says_how_to_install_it(tmp_path):
+    code = ("import sys; sys.modules['ray'] = None\n"  # as if the extra were not installed
+            "from rlplay.cli import main\n"
+            f"raise SystemExit(main(['sweep', 'cliff', '--backend', 'ray', '--out', {str(tmp_path / 'o')!r}]))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert_one_line_error(done, "--backend ray", "pip install 'rlplay[ray]'")
+    assert not (tmp_path / "o").exists()
+
+
 def test_sweep_help_is_light():
     assert "--seeds" in sweep("--help").stdout
     traced = subprocess.run([*RLPLAY[:1], "-X", "importtime", *RLPLAY[1:], "sweep", "--help"], capture_output=True,
                             text=True, timeout=60)
     modules = {line.rsplit("|", 1)[-1].strip().split(".")[0] for line in traced.stderr.splitlines() if "|" in line}
-    assert "rlplay" in modules and not modules & {"torch", "textual", "scipy"}
+    assert "rlplay" in modules and not modules & {"torch", "textual", "ray", "scipy"}
 
 
 # --- runs: same bytes as train, the folder, the report ---------------------------------------

@@ -1,6 +1,6 @@
 """Sweeps: many seeds and settings at once, each run exactly the ``rlplay train`` run.
 
 ``grid`` (what to run), ``store`` (the --out folder), ``runner`` (the worker function and the
-dispatch loop), ``stats`` (the summary), and the backends, imported only when used: ``local``
-(a process pool).
+dispatch loop), ``stats`` (the summary), and two backends imported only when used: ``local``
+(a process pool) and ``ray_backend``.
 """

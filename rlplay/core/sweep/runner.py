@@ -66,6 +66,17 @@ class Backend(Protocol):
     def close(self, abort: bool = False) -> None: ...
 
 
+def open_backend(name: str, workers: int, address: str | None = None) -> Backend:
+    """The backend by name; Ray is imported only here, only for ``ray``."""
+    if name == "ray":
+        from rlplay.core.sweep.ray_backend import RayBackend
+
+        return RayBackend(workers, address)
+    from rlplay.core.sweep.local import LocalBackend
+
+    return LocalBackend(workers)
+
+
 @dataclass
 class SweepResult:
     recorded: list[dict] = field(default_factory=list)  # runs finished (or failed) in this session

@@ -1,0 +1,93 @@
+"""The Ray backend: the same :func:`~rlplay.core.sweep.runner.run_one` as Ray tasks, one CPU each.
+
+``ray.init(address=...)`` joins an existing cluster; with no address a local Ray starts with
+``workers`` CPUs and stops at the end. What a task is sent is the RunSpec (the scene's TOML
+text, the settings as typed, the seed, the budget) and what it returns is the summary and the
+metrics file's bytes: no path on the driver's disk is needed anywhere else. Each node must have
+the same rlplay installed (the task function is found by name there, and the same code is what
+makes the same seed give the same bytes).
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+from typing import Any
+
+from rlplay.core.errors import RlplayError
+from rlplay.core.sweep.runner import Outcome, failed, run_one
+from rlplay.core.training import RunSpec
+
+INSTALL_HINT = "pip install 'rlplay[ray]'"
+
+
+def import_ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise RlplayError(f"--backend ray: Ray is not installed; install it with {INSTALL_HINT}") from None
+    return ray
+
+
+class RayBackend:
+    name = "ray"
+
+    def __init__(self, workers: int, address: str | None = None) -> None:
+        ray = self._ray = import_ray()
+        self._owns = not ray.is_initialized()  # a caller's own ray.init (tests, notebooks) is kept
+        if self._owns:
+            if address:
+                _reachable(address)
+            try:
+                ray.init(address=address or None, num_cpus=None if address else workers,
+                         include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
+            except Exception as exc:  # an address nobody answers at, a cluster that refuses us
+                flag = f"--ray-address {address}" if address else "--backend ray"
+                raise RlplayError(f"{flag}: cannot start Ray ({' '.join(str(exc).split())})") from None
+        self.slots = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self._task = ray.remote(num_cpus=1)(run_one)
+        self._in_flight: dict[Any, RunSpec] = {}
+        self._cancelled = False
+
+    def submit(self, spec: RunSpec) -> None:
+        self._in_flight[self._task.remote(spec)] = spec
+
+    def finished(self, timeout: float) -> list[tuple[RunSpec, Outcome | None]]:
+        ray = self._ray
+        refs = list(self._in_flight)
+        if not refs:
+            return []
+        ready, _ = ray.wait(refs, num_returns=1, timeout=timeout)
+        if ready:  # and whatever else is done by now
+            ready, _ = ray.wait(refs, num_returns=len(refs), timeout=0)
+        out: list[tuple[RunSpec, Outcome | None]] = []
+        for ref in ready:
+            spec = self._in_flight.pop(ref)
+            try:
+                out.append((spec, ray.get(ref)))
+            except ray.exceptions.RayError as exc:  # cancelled, or the worker or its node died
+                out.append((spec, None if self._cancelled else failed(spec, exc)))
+        return out
+
+    def cancel(self) -> None:
+        self._cancelled = True
+        for ref in self._in_flight:
+            self._ray.cancel(ref, force=True)  # force: kill the worker; a run can't be stopped softly here
+
+    def close(self, abort: bool = False) -> None:
+        if abort or self._cancelled:
+            for ref in self._in_flight:
+                self._ray.cancel(ref, force=True)
+        if self._owns:
+            self._ray.shutdown()
+
+
+def _reachable(address: str) -> None:
+    """Fail in a second, not after minutes of Ray's retries, when nothing listens at HOST:PORT."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        return  # "auto" and the like: Ray finds the cluster itself
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise RlplayError(f"--ray-address {address}: nothing answers there ({exc.strerror or exc})") from None
