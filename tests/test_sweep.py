@@ -10,7 +10,7 @@ import pytest
 from rlplay.core.errors import RlplayError
 from rlplay.core.sweep.grid import SweepSpec, parse_seeds, run_id
 from rlplay.core.sweep.local import LocalBackend
-from rlplay.core.sweep.runner import run_sweep
+from rlplay.core.sweep.runner import failed, run_sweep
 from rlplay.core.sweep.store import SweepDir
 
 from proc_support import alive, workers
@@ -84,6 +84,43 @@ def test_the_folder_writes_each_run_whole_and_drops_a_torn_line(tmp_path):
     with pytest.raises(RlplayError, match="seeds 0-1 there, 0-2 here"):
         store.open({"scene": "cliff", "seeds": [0, 1, 2]}, resume=True)
     assert sorted(store.open({"scene": "cliff", "seeds": [0, 1]}, resume=True)) == ["x__seed=0", "x__seed=1"]
+
+
+# --- the runner ----------------------------------------------------------------------------
+class _StoppedWhileWaiting:
+    """A backend that finishes what it was given with ``outcome``, and is Ctrl-C'd meanwhile."""
+
+    name, slots = "fake", 2
+
+    def __init__(self, outcome):
+        self.outcome, self.given, self.stopped, self.cancelled = outcome, [], False, False
+
+    def submit(self, spec):
+        self.given.append(spec)
+
+    def finished(self, timeout):
+        self.stopped = True
+        done, self.given = self.given, []
+        return [(spec, self.outcome(spec)) for spec in done]
+
+    def cancel(self):
+        self.cancelled = True
+
+
+@pytest.mark.parametrize("what", ["ok", "error"])
+def test_a_stop_keeps_runs_that_finished_and_drops_errors_it_may_have_caused(tmp_path, what):
+    runs = SweepSpec.from_scene("cliff", algos=("q-learning",), seeds=(0, 1, 2, 3), budget={"episodes": 5}).check()
+    ok = {"record": {"run_id": "?", "labels": {}, "episodes": 5}, "metrics": b"{}\n"}
+    backend = _StoppedWhileWaiting(lambda spec: {**ok, "record": {**ok["record"], "run_id": run_id(spec.labels)}}
+                                    if what == "ok" else failed(spec, "the worker was killed"))
+    store = SweepDir(tmp_path / "o")
+    store.open({}, resume=False)
+    result = run_sweep(runs, backend, store, stop=lambda: backend.stopped)
+    assert result.stopped and result.not_started == 2 and not backend.cancelled  # nothing was left in flight
+    if what == "ok":
+        assert len(result.recorded) == 2 and sorted(store.records()) == ["q-learning__seed=0", "q-learning__seed=1"]
+    else:  # e.g. Ray's raylet got the terminal's Ctrl-C too: those runs run again on --resume
+        assert result.recorded == [] and len(result.cancelled) == 2 and store.records() == {}
 
 
 # --- the local backend -----------------------------------------------------------------------

@@ -94,8 +94,8 @@ def run_sweep(runs: list[RunSpec], backend: Backend, store: SweepDir, *, stop: C
     """Run ``runs`` on ``backend``, recording each in ``store`` as it finishes.
 
     ``stop`` is polled every ``poll`` seconds: once true, nothing more is dispatched, the runs in
-    flight are cancelled (a run that finished meanwhile is still kept) and this returns when
-    they have stopped. The caller owns the backend and closes it.
+    flight are cancelled (a run that finished meanwhile is still kept, one that failed is not)
+    and this returns when they have stopped. The caller owns the backend and closes it.
     """
     result = SweepResult()
     todo = list(reversed(runs))  # pop() from the end keeps grid order
@@ -114,7 +114,9 @@ def run_sweep(runs: list[RunSpec], backend: Backend, store: SweepDir, *, stop: C
         for spec, outcome in backend.finished(poll):
             rid = run_id(spec.labels)
             in_flight.pop(rid, None)
-            if outcome is None or outcome["record"].get("interrupted"):
+            # Once stopping, an error is most likely the stop itself (a terminal's Ctrl-C reaches
+            # Ray's raylet too): not recorded, so the run runs again on --resume.
+            if outcome is None or outcome["record"].get("interrupted") or ("error" in outcome["record"] and stop()):
                 result.cancelled.append(rid)
                 continue
             record = store.add(outcome["record"], outcome["metrics"])
