@@ -22,7 +22,7 @@ from rlplay.core.sweep.stats import STATS_HINT, ConfigSummary, has_scipy, summar
 from rlplay.core.sweep.store import SweepDir
 
 CSV_TAIL = ["runs", "failed", "mean", "iqm", "ci_low", "ci_high", "solve_rate", "median_solved_at_steps",
-            "median_wall_seconds"]
+            "median_wall_seconds", "online_iqm", "online_ci_low", "online_ci_high"]
 COLORS = ("blue+", "red+", "green+", "magenta+", "cyan+", "yellow+", "blue", "red", "green", "magenta")
 MARKERS = "*+ox#@%&=$"  # when the chart can't be coloured (not a terminal), shapes tell lines apart
 
@@ -120,8 +120,9 @@ def _sweep(args: Any, stop: threading.Event) -> int:
 # --- the report ------------------------------------------------------------------------------
 def _csv_row(s: ConfigSummary, settings: list[str]) -> list[Any]:
     low, high = s.ci if s.ci else (None, None)
+    online_low, online_high = s.online_ci if s.online_ci else (None, None)
     return [s.labels["algo"], *(s.labels[name] for name in settings), s.runs, s.failed, s.mean, s.iqm, low, high,
-            s.solve_rate, s.median_solved_at_steps, s.median_wall_seconds]
+            s.solve_rate, s.median_solved_at_steps, s.median_wall_seconds, s.online_iqm, online_low, online_high]
 
 
 def _report(summaries: list[ConfigSummary], scene: Any, settings: list[str], total: int, eval_episodes: int,
@@ -140,7 +141,7 @@ def _report(summaries: list[ConfigSummary], scene: Any, settings: list[str], tot
     for name in ("algo", *settings):
         table.add_column(name, no_wrap=True)
     for name in ("runs", *(["failed"] if any_failed else []), "mean", "IQM", "IQM 95% CI",
-                 *(["solved", "solved at"] if solved else []), "wall s"):
+                 *(["solved", "solved at"] if solved else []), "online IQM", "online 95% CI", "wall s"):
         table.add_column(name, justify="right", no_wrap=True)
     for s in summaries:
         row = [s.labels["algo"], *(str(s.labels[name]) for name in settings), str(s.runs),
@@ -149,7 +150,8 @@ def _report(summaries: list[ConfigSummary], scene: Any, settings: list[str], tot
         if solved:
             row += [f"{s.solved}/{s.runs + s.failed}" if s.runs + s.failed else "—",
                     f"{s.median_solved_at_steps:,.0f}" if s.median_solved_at_steps is not None else "—"]
-        row.append(_num(s.median_wall_seconds))
+        row += [_num(s.online_iqm), f"[{_num(s.online_ci[0])}, {_num(s.online_ci[1])}]" if s.online_ci else "—",
+                _num(s.median_wall_seconds)]
         table.add_row(*row)
     console.print(table)
     notes = [f"score: each run's greedy evaluation after training, the mean return of {eval_episodes} episodes"
@@ -157,6 +159,7 @@ def _report(summaries: list[ConfigSummary], scene: Any, settings: list[str], tot
              else "no scores: --eval-episodes 0 skips the evaluation after training"]
     if solved:
         notes.append("solved at: median env steps to the first evaluation that reached it (with --eval-every)")
+    notes.append("online: each run's mean return over its last 100 training episodes, exploring")
     notes.append("wall s: median seconds of training per run")
     console.print("\n".join(notes), style="dim", highlight=False)
     missing = sum(s.missing for s in summaries)

@@ -93,11 +93,12 @@ def test_every_run_writes_the_metrics_train_writes_and_the_report_covers_them(tm
     assert any('"eval"' in line for line in (out / records[0]["metrics"]).read_text().splitlines())
     csv = (out / "summary.csv").read_text().splitlines()
     assert csv[0] == ("algo,epsilon,runs,failed,mean,iqm,ci_low,ci_high,solve_rate,median_solved_at_steps,"
-                      "median_wall_seconds")
+                      "median_wall_seconds,online_iqm,online_ci_low,online_ci_high")
     assert len(csv) == 5 and csv[1].startswith("q-learning,0.1,2,0,")
     identity = json.loads((out / "sweep.json").read_text())
     assert identity["seeds"] == [0, 1] and identity["sets"] == {"epsilon": ["0.1", "0.3"]}
     assert "gridworld · 8 runs" in done.stdout and "IQM" in done.stdout and "env steps" in done.stdout
+    assert "online IQM" in done.stdout  # the return while learning, beside the greedy score
     assert done.stdout.count("q-learning") >= 2 and "sarsa epsilon=0.3 (2 seeds)" in done.stdout
 
 

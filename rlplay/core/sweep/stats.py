@@ -1,6 +1,8 @@
 """A sweep's summary per configuration: over seeds, as Agarwal et al. (2021) ask for RL results.
 
-The score of a run is its final greedy evaluation (``eval_mean_return``). Per configuration:
+The score of a run is its final greedy evaluation (``eval_mean_return``); its online return is the
+mean return of its last 100 training episodes (exploring, as Sutton & Barto's Figure 6.4 compares
+SARSA and Q-learning). Per configuration, for the score and the online return alike:
 the mean, the interquartile mean (the mean of the middle half: ``scipy.stats.trim_mean(x, 0.25)``)
 with a 95% percentile-bootstrap confidence interval from ``scipy.stats.bootstrap`` with a fixed
 seed (so the same runs print the same interval), the share of runs whose score reaches the
@@ -128,6 +130,9 @@ class ConfigSummary:
     median_solved_at_steps: float | None = None
     median_wall_seconds: float | None = None
     curve: Curve | None = None
+    online: list[float] = field(default_factory=list)  # each run's mean return of its last 100 episodes
+    online_iqm: float | None = None
+    online_ci: tuple[float, float] | None = None
 
     @property
     def solve_rate(self) -> float | None:
@@ -139,7 +144,9 @@ class ConfigSummary:
                 "mean": self.mean, "iqm": self.iqm, "ci_low": self.ci[0] if self.ci else None,
                 "ci_high": self.ci[1] if self.ci else None, "solve_rate": self.solve_rate,
                 "median_solved_at_steps": self.median_solved_at_steps,
-                "median_wall_seconds": self.median_wall_seconds}
+                "median_wall_seconds": self.median_wall_seconds, "online_iqm": self.online_iqm,
+                "online_ci_low": self.online_ci[0] if self.online_ci else None,
+                "online_ci_high": self.online_ci[1] if self.online_ci else None}
 
 
 def summarise(runs: list[RunSpec], records: Mapping[str, dict], solved: float | None,
@@ -164,6 +171,8 @@ def summarise(runs: list[RunSpec], records: Mapping[str, dict], solved: float | 
         walls.setdefault(key, []).append(record["wall_seconds"])
         if record.get("solved_at_steps") is not None:
             solved_at.setdefault(key, []).append(record["solved_at_steps"])
+        if record.get("mean_return_last_100") is not None:
+            summary.online.append(record["mean_return_last_100"])
         score = record.get("eval_mean_return")
         if score is not None:
             summary.scores.append(score)
@@ -177,6 +186,9 @@ def summarise(runs: list[RunSpec], records: Mapping[str, dict], solved: float | 
             summary.mean = float(np.mean(summary.scores))
             summary.iqm = iqm(summary.scores)
             summary.ci = iqm_ci(summary.scores)
+        if summary.online:  # while learning, exploring: S&B Figure 6.4's comparison
+            summary.online_iqm = iqm(summary.online)
+            summary.online_ci = iqm_ci(summary.online)
         if key in walls:
             summary.median_wall_seconds = round(float(np.median(walls[key])), 4)
         if key in solved_at:
