@@ -163,3 +163,28 @@ def test_summary_reports_evaluations():
     text = rlplay("train", "cliff", "--algo", "q-learning", "--episodes", "300", "--seed", "1", "--eval-every", "1000",
                   "--keep-best", "--quiet").stdout
     assert "evaluations while training: best -13.00" in text and "the best evaluation's state" in text
+
+
+def test_a_stop_during_an_evaluation_leaves_it_due_and_the_rerun_is_the_same():
+    def session():
+        s = Session(load_scene("frozenlake"), algo="q-learning", seed=4)
+        s.set_eval_plan(session_module.eval_plan(s.scene, every=500, episodes=200))
+        return s
+
+    whole = session()
+    whole.run(steps=1000)
+    interrupted = session()
+    calls = {"n": 0}
+
+    def stop_in_the_first_evaluation():  # false while training; true 30 episodes into the first evaluation
+        if interrupted.total_steps < 500:
+            return False
+        calls["n"] += 1
+        return calls["n"] > 30
+
+    interrupted.run(stop_in_the_first_evaluation, steps=1000)
+    assert calls["n"] > 30  # it was stopped inside the evaluation (checked once per episode)
+    assert interrupted.total_steps == 500 and interrupted.evaluations.count == 0  # not recorded
+    assert interrupted.evaluations.due(interrupted.total_steps)
+    interrupted.run(steps=500)  # carries on: the evaluation runs again first
+    assert [r.to_json() for r in interrupted.evaluations.records] == [r.to_json() for r in whole.evaluations.records]

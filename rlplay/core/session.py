@@ -145,6 +145,8 @@ class Session:
         """One env step with learning: exactly what training does, with what happened returned."""
         if self._pending:
             self._apply_pending()
+        if self.evaluations.due(self.total_steps):  # one a pause cut short
+            self.evaluate_now()
         result = self._step()
         if self.evaluations.due(self.total_steps):
             self.evaluate_now()
@@ -189,6 +191,14 @@ class Session:
         eval_seconds_before = evals.seconds
         t0 = last_publish = time.perf_counter()
         done = 0
+
+        def evaluate_if_due() -> None:
+            if evals.due(self.total_steps):
+                record = self.evaluate_now(should_stop)
+                if record is not None and on_eval is not None:
+                    on_eval(record)
+
+        evaluate_if_due()  # one a pause cut short runs first, at the step it was due
         while not should_stop() and not evals.stop_now:
             chunk = 1 if rate else 64
             if evals.next_at is not None:  # end the chunk on the step an evaluation is due
@@ -210,10 +220,7 @@ class Session:
                 if steps is not None and done >= steps:
                     budget_reached = True
                     break
-            if evals.due(self.total_steps):
-                record = self.evaluate_now()
-                if on_eval is not None:
-                    on_eval(record)
+            evaluate_if_due()
             if budget_reached:
                 break
             now = time.perf_counter()
@@ -260,14 +267,20 @@ class Session:
         the checkpoints while training never share an episode with each other or with training.
         """
         seeds = [seed + i if seed is not None else episode_seed(self.seed, stream, i) for i in range(first, first + episodes)]
+        return self._play_greedy(seeds, lambda: False) or []  # never stopped: always a list
+
+    def _play_greedy(self, seeds: list[int], stop: Callable[[], bool]) -> list[float] | None:
+        """One greedy episode per seed; None if ``stop`` said so first (checked every episode or lockstep)."""
         if type(self.agent).greedy_batch is not Agent.greedy_batch:
-            return self._evaluate_in_lockstep(seeds)
+            return self._evaluate_in_lockstep(seeds, stop)
         env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
         cap = step_limit(env) or EVAL_CAP
         greedy = self.agent.greedy
         returns = []
         try:
             for episode_seed_ in seeds:
+                if stop():
+                    return None
                 obs, _ = env.reset(seed=episode_seed_)
                 total = 0.0
                 for _ in range(cap):
@@ -280,7 +293,7 @@ class Session:
             env.close()
         return returns
 
-    def _evaluate_in_lockstep(self, seeds: list[int], width: int = 50) -> list[float]:
+    def _evaluate_in_lockstep(self, seeds: list[int], stop: Callable[[], bool], width: int = 50) -> list[float] | None:
         """Up to ``width`` episodes at a time, one env each, all actions from one forward pass."""
         returns: list[float] = []
         for start in range(0, len(seeds), width):
@@ -290,6 +303,8 @@ class Session:
                 totals = [0.0] * len(envs)
                 live = list(range(len(envs)))
                 for _ in range(step_limit(envs[0]) or EVAL_CAP):
+                    if stop():
+                        return None
                     still = []
                     for i, action in zip(live, self.agent.greedy_batch([obs[i] for i in live])):
                         obs[i], reward, terminated, truncated, _ = envs[i].step(action)
@@ -305,11 +320,19 @@ class Session:
                     env.close()
         return returns
 
-    def evaluate_now(self) -> EvalRecord:
-        """A checkpoint evaluation by the plan, recorded (and the state kept if it is the best)."""
+    def evaluate_now(self, stop: Callable[[], bool] = lambda: False) -> EvalRecord | None:
+        """A checkpoint evaluation by the plan, recorded (and the state kept if it is the best).
+
+        Stopped part-way (a pause, quitting): nothing is recorded and it stays due, so it runs
+        again, on the same seeds, with the same result, when training goes on.
+        """
         evals = self.evaluations
         t0 = time.perf_counter()
-        returns = self.evaluate(evals.plan.episodes, stream=CHECKPOINT, first=evals.episodes_played)
+        seeds = [episode_seed(self.seed, CHECKPOINT, i) for i in range(evals.episodes_played, evals.episodes_played + evals.plan.episodes)]
+        returns = self._play_greedy(seeds, stop)
+        if returns is None:
+            evals.seconds += time.perf_counter() - t0
+            return None
         state = self.agent.state_dict() if evals.plan.keep_best else None
         record = evals.add(returns, self.total_steps, self.stats.episodes, state)
         evals.seconds += time.perf_counter() - t0
