@@ -155,13 +155,14 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
 
     diverged: DivergenceError | None = None
     evals = session.evaluations
+    eval_seconds_before = evals.seconds  # a session may have evaluated before this run
     t0 = time.perf_counter()
     try:
         session.run(stop, episodes=episodes, steps=steps, on_episode=episode_done, on_eval=evaluated, publish_hz=0)
     except DivergenceError as exc:
         diverged = exc
     finally:
-        train_seconds = time.perf_counter() - t0 - evals.seconds
+        train_seconds = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)
         if out is not None:
             out.close()
     interrupted = bool(stop.is_set() if isinstance(stop, threading.Event) else stop and stop())
