@@ -19,6 +19,11 @@ from rlplay.core.errors import HyperparameterError, SceneError
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
 ON_ENTER = ("end", "restart", "none")
 DIRECTIONS = {"up": (-1, 0), "right": (0, 1), "down": (1, 0), "left": (0, -1)}
+# King's moves (Exercise 6.9): the four directions and the four diagonals, clockwise from up,
+# and optionally a ninth action that stays put (only the wind moves the agent then).
+STEPS = {**DIRECTIONS, "up-right": (-1, 1), "down-right": (1, 1), "down-left": (1, -1), "up-left": (-1, -1), "stay": (0, 0)}
+KING = ("up", "up-right", "right", "down-right", "down", "down-left", "left", "up-left")
+MOVES = ("four", "king", "king+stay")
 
 
 @dataclass(frozen=True)
@@ -43,13 +48,16 @@ DEFAULT_LEGEND: dict[str, CellType] = {
 
 @dataclass(frozen=True)
 class GridSpec:
-    """A grid world: an ASCII map with a legend, a per-step reward and an optional slip."""
+    """A grid world: an ASCII map with a legend, a per-step reward, an optional slip and wind."""
 
     rows: tuple[str, ...]
     legend: Mapping[str, CellType]
     step_reward: float = 0.0
     slip: float = 0.0
-    actions: tuple[str, ...] = ("up", "right", "down", "left")
+    actions: tuple[str, ...] = ("up", "right", "down", "left")  # the action names, in action order
+    wind: tuple[int, ...] | None = None  # upward push per column (Example 6.5); None: no wind
+    stochastic_wind: bool = False  # where there is wind, it is one less or one more a third of the time each
+    moves: str = "four"  # "four", "king" (8 actions, Exercise 6.9) or "king+stay" (a 9th that stays put)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -191,7 +199,7 @@ def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix:
 
 
 def _grid(r: "_Reader", t: dict) -> GridSpec:
-    r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions"))
+    r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions", "moves", "wind", "stochastic_wind"))
     raw = r.get(t, "map", str, prefix="env.")
     rows = tuple(line.strip() for line in raw.strip("\n").splitlines() if line.strip())
     if not rows:
@@ -224,19 +232,42 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
     if len(starts) > 1:
         where = ", ".join(f"row {i + 1} column {j + 1}" for i, j in starts[:3])
         r.fail("env.map", f"{len(starts)} start cells ({where}); expected exactly one")
-    actions = tuple(r.get(t, "actions", list, prefix="env.", default=["up", "right", "down", "left"]))
-    if sorted(map(str, actions)) != sorted(DIRECTIONS) or not _cyclic(actions):
-        r.fail("env.actions", "expected the four directions up, right, down, left in clockwise or anticlockwise order")
+    moves = r.get(t, "moves", str, prefix="env.", default="four", choices=MOVES)
+    slip = r.get(t, "slip", float, prefix="env.", default=0.0, low=0.0, high=1.0)
+    if moves == "four":
+        actions = tuple(r.get(t, "actions", list, prefix="env.", default=["up", "right", "down", "left"]))
+        if sorted(map(str, actions)) != sorted(DIRECTIONS) or not _cyclic(actions):
+            r.fail("env.actions", "expected the four directions up, right, down, left in clockwise or anticlockwise order")
+    else:
+        if "actions" in t:
+            r.fail("env.actions", f'only for moves = "four"; with moves = "{moves}" the actions are ' + ", ".join(KING))
+        if slip > 0:
+            r.fail("env.slip", f'only for moves = "four" (slipping is sideways to the intended move); got moves = "{moves}"')
+        actions = KING + (("stay",) if moves == "king+stay" else ())
     spec = GridSpec(
         rows=rows, legend=legend,
         step_reward=r.get(t, "step_reward", float, prefix="env.", default=0.0),
-        slip=r.get(t, "slip", float, prefix="env.", default=0.0, low=0.0, high=1.0),
-        actions=actions,
+        slip=slip, actions=actions, wind=_wind(r, t, width, len(rows)),
+        stochastic_wind=r.get(t, "stochastic_wind", bool, prefix="env.", default=False), moves=moves,
     )
+    if spec.stochastic_wind and spec.wind is None:
+        r.fail("env.stochastic_wind", "needs env.wind, the strength of the wind in each column")
     if not _goal_reachable(spec, starts[0]):
         i, j = starts[0]
         r.fail("env.map", f"no goal is reachable from the start (row {i + 1}, column {j + 1}); expected a path to a G cell")
     return spec
+
+
+def _wind(r: "_Reader", t: dict, ncols: int, nrows: int) -> tuple[int, ...] | None:
+    """One upward push per column, 0 to the map's height (Example 6.5: 0 0 0 1 1 1 2 2 1 0)."""
+    wind = r.get(t, "wind", list, prefix="env.", default=None)
+    if wind is None:
+        return None
+    if not all(isinstance(w, int) and not isinstance(w, bool) and 0 <= w <= nrows for w in wind):
+        r.fail("env.wind", f"expected whole numbers from 0 to {nrows} (the map's height), one per column, got {wind!r}")
+    if len(wind) != ncols:
+        r.fail("env.wind", f"expected one number per column ({ncols}), got {len(wind)}")
+    return tuple(wind)
 
 
 def _cyclic(actions: tuple[str, ...]) -> bool:

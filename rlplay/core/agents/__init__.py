@@ -22,6 +22,8 @@ ALGORITHMS: dict[str, str] = {
     "sarsa": "rlplay.core.agents.sarsa:Sarsa",
     "expected-sarsa": "rlplay.core.agents.expected_sarsa:ExpectedSarsa",
     "value-iteration": "rlplay.core.agents.value_iteration:ValueIteration",
+    "policy-evaluation": "rlplay.core.agents.policy_evaluation:PolicyEvaluation",
+    "policy-iteration": "rlplay.core.agents.policy_iteration:PolicyIteration",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

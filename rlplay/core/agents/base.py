@@ -75,6 +75,7 @@ class AgentView:
     q_table: np.ndarray | None = None  # states × actions (tabular)
     values: np.ndarray | None = None  # one value per state (grids): max Q, V or the critic
     greedy: np.ndarray | None = None  # greedy action per state (grids)
+    policy: np.ndarray | None = None  # π(a|s), states × actions (DP agents): arrows for every action with π > 0
     stats: Mapping[str, Any] = field(default_factory=dict)  # loss, replay fill, sweeps, ...
 
 

@@ -3,6 +3,12 @@
 States are cells numbered row by row (``row * ncols + col``), as in gymnasium's toy-text
 worlds, so the bundled ``cliff`` and ``frozenlake`` scenes reproduce ``CliffWalking-v1`` and
 ``FrozenLake-v1`` exactly. The full transition model is exposed as ``P`` for model-based agents.
+
+Wind (Sutton & Barto, Example 6.5) pushes the agent up by the strength of the column it moves
+from: the move is made first (walls and edges stop it as usual), then the wind pushes it up cell
+by cell, stopping under a wall or at the top edge. Stochastic wind (Exercise 6.10) is one less or
+one more than a windy column's strength a third of the time each. King's moves (Exercise 6.9) add
+the four diagonals, and optionally a ninth action that stays put.
 """
 
 from __future__ import annotations
@@ -13,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rlplay.core.scenes import DIRECTIONS, GridSpec, Scene, load_scene
+from rlplay.core.scenes import STEPS, GridSpec, Scene, load_scene
 
 Transition = tuple[float, int, float, bool]  # (probability, next_state, reward, terminated)
 
@@ -36,7 +42,7 @@ class GridWorld(gym.Env):
                                 if self.cells[i][j].kind == "start")
         self.max_steps = max_steps if max_steps is not None else scene.max_steps
         self.observation_space = spaces.Discrete(self.nrows * self.ncols)
-        self.action_space = spaces.Discrete(4)
+        self.action_space = spaces.Discrete(len(self.spec_grid.actions))
         self.render_mode = render_mode
         self.P: dict[int, dict[int, list[Transition]]] = self._model()
         # Flat copies of P for a fast step(): deterministic outcomes skip the random draw.
@@ -47,17 +53,29 @@ class GridWorld(gym.Env):
         self.last_action: int | None = None
 
     # --- the model -------------------------------------------------------------------------
-    def _move(self, i: int, j: int, direction: str) -> tuple[int, float, bool]:
-        di, dj = DIRECTIONS[direction]
+    def _move(self, i: int, j: int, direction: str, push: int = 0) -> tuple[int, float, bool]:
+        di, dj = STEPS[direction]
         ni = min(max(i + di, 0), self.nrows - 1)
         nj = min(max(j + dj, 0), self.ncols - 1)
         if self.cells[ni][nj].kind == "wall":
             ni, nj = i, j
+        for _ in range(push):  # the wind, one cell at a time
+            if ni == 0 or self.cells[ni - 1][nj].kind == "wall":
+                break
+            ni -= 1
         cell = self.cells[ni][nj]
         reward = self.spec_grid.step_reward if cell.reward is None else cell.reward
         if cell.on_enter == "restart":
             return self.start_state, reward, False
         return ni * self.ncols + nj, reward, cell.on_enter == "end"
+
+    def _pushes(self, j: int) -> list[tuple[float, int]]:
+        """(probability, cells pushed up) for a move from column j."""
+        wind = self.spec_grid.wind
+        strength = wind[j] if wind else 0
+        if strength and self.spec_grid.stochastic_wind:
+            return [(1 / 3, strength - 1), (1 / 3, strength), (1 / 3, strength + 1)]
+        return [(1.0, strength)]
 
     def _model(self) -> dict[int, dict[int, list[Transition]]]:
         actions, slip = self.spec_grid.actions, self.spec_grid.slip
@@ -67,17 +85,13 @@ class GridWorld(gym.Env):
                 s = i * self.ncols + j
                 cell = self.cells[i][j]
                 P[s] = {}
-                for a in range(4):
+                for a in range(len(actions)):
                     if cell.on_enter == "end":  # absorbing, as in FrozenLake
                         P[s][a] = [(1.0, s, 0.0, True)]
-                    elif slip > 0:
-                        # Intended move, or one of the two perpendicular ones (neighbours in `actions`).
-                        P[s][a] = [
-                            (1.0 - slip if b == a else slip / 2.0, *self._move(i, j, actions[b]))
-                            for b in ((a - 1) % 4, a, (a + 1) % 4)
-                        ]
-                    else:
-                        P[s][a] = [(1.0, *self._move(i, j, actions[a]))]
+                        continue
+                    # Intended move, or one of the two perpendicular ones (neighbours in `actions`).
+                    moves = [(1.0 - slip if b == a else slip / 2.0, b) for b in ((a - 1) % 4, a, (a + 1) % 4)] if slip > 0 else [(1.0, a)]
+                    P[s][a] = [(pm * pw, *self._move(i, j, actions[b], push)) for pm, b in moves for pw, push in self._pushes(j)]
         return P
 
     # --- gymnasium API ---------------------------------------------------------------------
