@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     play = sub.add_parser("play", help="open the playground (the default command)")
     play.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: gridworld)")
-    play.add_argument("--load", metavar="FILE", help="open a saved agent")
+    play.add_argument("--load", metavar="FILE", help="open a saved agent (with --algo policy-evaluation: evaluate its greedy policy)")
     _add_hyper_flags(play)
 
     train = sub.add_parser("train", help="train headless and report", description=(
@@ -157,7 +157,7 @@ def cmd_play(args: argparse.Namespace) -> int:
     from rlplay.core.session import Session
 
     if args.load:
-        session = Session.load(args.load)
+        session = Session.load(args.load, algo=args.algo)
     else:
         session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp

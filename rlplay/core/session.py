@@ -391,6 +391,15 @@ class Session:
         self.total_steps = steps
         self.evaluations.schedule(steps)
 
+    def policy_update(self) -> str:
+        """Policy iteration's greedy improvement now, before evaluation has converged (the u key)."""
+        update = getattr(self.agent, "policy_update", None)
+        if update is None:
+            raise RlplayError(f"{self.algo} has no policy update; policy-iteration has")
+        note = update().note
+        self.publish()
+        return note
+
     def close(self) -> None:
         self.env.close()
 
@@ -409,12 +418,24 @@ class Session:
         write_agent_file(path, meta, state)
 
     @classmethod
-    def load(cls, path: str) -> "Session":
-        """A session around a saved agent (AgentFileError for anything that is not one)."""
+    def load(cls, path: str, algo: str | None = None) -> "Session":
+        """A session around a saved agent (AgentFileError for anything that is not one).
+
+        ``algo``: another algorithm, started fresh on the saved scene and given the saved state
+        (``policy-evaluation`` evaluates the saved agent's greedy policy).
+        """
+        if algo is not None and algo not in agents.ALGORITHMS:
+            raise RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
         meta, state = read_agent_file(path)
         try:
             info = meta["scene"]
             scene = parse_scene(info["text"], source=f"{path} (scene {info['name']})", name=info["name"])
+            if algo is not None and algo != meta["algo"]:
+                session = cls(scene, algo=algo, params={k: v for k, v in meta["hyperparameters"].items()
+                                                        if k in specs(agents.agent_class(algo).Config)}, seed=meta["seed"])
+                session.agent.load_state_dict(state)
+                session.publish()
+                return session
             session = cls(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
             session.params = dict(meta.get("params", meta["hyperparameters"]))
             session.agent.load_state_dict(state)
