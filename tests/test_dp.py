@@ -10,6 +10,7 @@ from rlplay.core.agents.planning import greedy_policy
 from rlplay.core.errors import RlplayError
 from rlplay.core.scenes import load_scene
 from rlplay.core.session import Session
+from tui_support import make_app, sync, wait_for, wait_for_session
 
 # Figure 4.1, the values v_k of the equiprobable random policy. k = 1, 2, 3 exactly (quarters,
 # sixteenths); k = 10 as the book prints it, to one decimal; k = ∞ the book's integers.
@@ -39,7 +40,7 @@ def test_one_step_is_one_sweep_and_the_values_are_figure_4_1():
     for k in range(1, 11):
         step = session.step()
         assert session.agent.sweeps == k and step.update.kind == "sweep"
-        assert f"sweep {k}: Δ" in step.update.note
+        assert f"sweep {k}: max change Δ " in step.update.note
         if k in FIGURE_4_1:
             assert np.array_equal(_grid(session.agent.v), _grid(FIGURE_4_1[k])), k
     assert np.array_equal(np.round(_grid(session.agent.v), 1), _grid(BOOK_K10))
@@ -56,7 +57,7 @@ def test_the_inspector_delta_is_the_largest_change_of_the_sweep():
     step = session.step()
     delta = float(np.abs(session.agent.v - before).max())
     assert delta == session.agent.last_delta == 1.0  # the far corners, −2 → −3: Figure 4.1, k = 2 → 3
-    assert f"Δ {delta:.4g}" in step.update.note
+    assert step.update.note == "sweep 3: max change Δ 1"
 
 
 def test_the_greedy_arrows_are_optimal_from_the_third_sweep():
@@ -139,7 +140,7 @@ def test_value_iteration_shows_its_sweeps_the_same_way():
     session = Session(load_scene("dp-gridworld"), algo="value-iteration", params={"gamma": 1.0})
     for k in range(1, 4):
         step = session.step()
-        assert f"sweep {k}: Δ 1 " in step.update.note
+        assert step.update.note == f"sweep {k}: max change Δ 1"
     # After three sweeps every state within three steps of a corner has its optimal value.
     assert np.array_equal(_grid(session.agent.v), -_grid(DISTANCE))
     view = session.snapshot.view
@@ -158,3 +159,30 @@ def test_the_dp_agents_are_refused_without_a_model():
     text = 'title = "t"\ndescription = "d"\n[env]\nkind = "gym"\nid = "CartPole-v1"\n[agent]\nalgo = "policy-iteration"\n'
     with pytest.raises(RlplayError, match="cp.toml: agent.algo: policy-iteration needs a transition model"):
         parse_scene(text, source="cp.toml", name="cp")
+
+
+@sync
+async def test_the_u_key_makes_a_policy_update_and_shows_only_for_policy_iteration():
+    from textual.widgets import Footer
+
+    app = make_app("dp-gridworld", algo="policy-iteration")
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.press("n", "n")
+        await app.settle()
+        footer = app.screen.query_one(Footer)
+        assert "policy update" in " ".join(str(key.render()) for key in footer.children)
+        await pilot.press("u")
+        await app.settle()
+        await wait_for(pilot, lambda: any("policy update 1:" in n.message for n in app._notifications))
+        assert app.session.agent.improvements == 1 and app.session.snapshot.view.policy.max() == 1.0
+        assert "Policy update" in {c.title for c in app.get_system_commands(app.screen)}
+        app.switch_algorithm("policy-evaluation")
+        await wait_for_session(pilot, lambda s: s.algo == "policy-evaluation")
+        await pilot.pause()
+        footer = app.screen.query_one(Footer)
+        assert "policy update" not in " ".join(str(key.render()) for key in footer.children)
+        errors = len(app._notifications)
+        await pilot.press("u")  # no policy here: the key does nothing
+        await app.settle()
+        assert len(app._notifications) == errors
+        assert "Policy update" not in {c.title for c in app.get_system_commands(app.screen)}

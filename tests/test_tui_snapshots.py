@@ -144,3 +144,34 @@ def test_keep_best_on_a_small_terminal(snap_compare):
         await trained(60)(pilot)
 
     assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=SMALL, run_before=run_before)
+
+
+# --- dynamic programming and wind (Sutton & Barto, Figure 4.1 and Example 6.5) -------------
+
+def test_policy_evaluation_after_one_sweep(snap_compare):
+    # Figure 4.1, k = 1: every value -1, arrows toward the corners next to them, all four elsewhere.
+    assert snap_compare(make_app("dp-gridworld"), terminal_size=WIDE, run_before=keys("n"))
+
+
+def test_policy_evaluation_after_three_sweeps(snap_compare):
+    # k = 3: -2.44 -2.94 -3.00 along the top row; the greedy arrows are already optimal.
+    assert snap_compare(make_app("dp-gridworld"), terminal_size=WIDE, run_before=keys("n", "n", "n"))
+
+
+def test_policy_evaluation_converged(snap_compare):
+    # k = ∞: 0 -14 -20 -22 / -14 -18 -20 -20 / ... and the inspector says it has converged.
+    async def run_before(pilot) -> None:
+        await trained(40)(pilot)
+        await keys("n")(pilot)
+
+    assert snap_compare(make_app("dp-gridworld"), terminal_size=WIDE, run_before=run_before)
+
+
+def test_windy_with_its_wind_and_the_learned_path(snap_compare):
+    # 500 SARSA episodes, then ε 0 and 14 steps by hand: the trail is the 15-step path but the last.
+    async def run_before(pilot) -> None:
+        await trained(500)(pilot)
+        pilot.app.engine.submit(Job("call", call=lambda s: s.set_hyperparameter("epsilon", 0.0) and None))
+        await keys(*["n"] * 14)(pilot)
+
+    assert snap_compare(make_app("windy"), terminal_size=WIDE, run_before=run_before)

@@ -120,6 +120,10 @@ class RlplayApp(App):
         self.pause()
         self.engine.submit(Job(kind))
 
+    def policy_update(self) -> None:
+        """Policy iteration's greedy improvement now (u), between two training runs; the note is shown."""
+        self._between_runs(lambda s: s.policy_update())
+
     def change_speed(self, direction: int) -> None:
         i = SPEEDS.index(self.speed) if self.speed in SPEEDS else len(SPEEDS) - 1
         self.speed = SPEEDS[min(max(i + direction, 0), len(SPEEDS) - 1)]
@@ -202,7 +206,8 @@ class RlplayApp(App):
 
     def show_help(self) -> None:
         names = {"question_mark": "?", "plus,equals_sign": "+", "minus": "-"}
-        keys = [(names.get(b.key, b.key), b.description) for b in MainScreen.BINDINGS]
+        keys = [(names.get(b.key, b.key), b.description + (" (policy iteration)" if b.action == "policy_update" else ""))
+                for b in MainScreen.BINDINGS]
         keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
         self.push_screen(HelpScreen(keys))
 
@@ -214,6 +219,8 @@ class RlplayApp(App):
         yield SystemCommand("Train / pause", "Start or pause training (space)", self.toggle_training)
         yield SystemCommand("Step", "One transition by hand (n)", lambda: self.hand("step"))
         yield SystemCommand("Episode", "One episode by hand (e)", lambda: self.hand("episode"))
+        if hasattr(self.session.agent, "policy_update"):
+            yield SystemCommand("Policy update", "Make the policy greedy for the values so far, now (u)", self.policy_update)
         yield SystemCommand("Reset agent", "A fresh agent; scene and hyperparameters stay (r)", self.reset_agent)
         yield SystemCommand("Save agent", "Save the agent to a file; the status bar says which (s)", self.ask_save)
         yield SystemCommand("Keep best", "Keep the best evaluation's agent for s to save; again to stop (b)",

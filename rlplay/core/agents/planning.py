@@ -113,7 +113,7 @@ class Planner(Agent):
         before = float(self.v[t.obs])
         delta = self.sweep()
         return Update("sweep", q_before=before, q_after=float(self.v[t.obs]),
-                      note=f"sweep {self.sweeps}: Δ {delta:.4g} (largest value change)")
+                      note=f"sweep {self.sweeps}: max change Δ {delta:.3g}")
 
     # --- acting --------------------------------------------------------------------------------
     def sample(self, probs: np.ndarray) -> int:

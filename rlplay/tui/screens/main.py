@@ -82,6 +82,7 @@ class MainScreen(Screen):
         _key("space", "toggle_training", "train/pause"),
         _key("n", "hand_step", "step"),
         _key("e", "hand_episode", "episode"),
+        _key("u", "policy_update", "policy update"),  # policy iteration only (check_action)
         _key("r", "reset", "reset"),
         _key("plus,equals_sign", "speed(1)", "faster"),
         _key("minus", "speed(-1)", "slower"),
@@ -154,10 +155,17 @@ class MainScreen(Screen):
                 inspector.border_title = "Last step"
                 yield inspector
         yield Footer()
+        self.refresh_bindings()  # a new algorithm may bring or take away the policy-update key
 
     def on_mount(self) -> None:
         self.set_interval(1 / self.rl_app.poll_hz, self.poll)
         self.poll()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        # The policy-update key exists only where there is a policy to update: in the footer too.
+        if action == "policy_update":
+            return hasattr(self.rl_app.engine.session.agent, "policy_update")
+        return True
 
     def on_resize(self) -> None:
         self.set_class(self.size.width >= 110, "-wide")
@@ -221,6 +229,10 @@ class MainScreen(Screen):
     def action_hand_episode(self) -> None:
         self._acted()
         self.rl_app.hand("episode")
+
+    def action_policy_update(self) -> None:
+        self._acted()
+        self.rl_app.policy_update()
 
     def action_reset(self) -> None:
         self._acted()
