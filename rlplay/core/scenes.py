@@ -263,10 +263,10 @@ def _wind(r: "_Reader", t: dict, ncols: int, nrows: int) -> tuple[int, ...] | No
     wind = r.get(t, "wind", list, prefix="env.", default=None)
     if wind is None:
         return None
-    if not all(isinstance(w, int) and not isinstance(w, bool) and 0 <= w <= nrows for w in wind):
-        r.fail("env.wind", f"expected whole numbers from 0 to {nrows} (the map's height), one per column, got {wind!r}")
     if len(wind) != ncols:
         r.fail("env.wind", f"expected one number per column ({ncols}), got {len(wind)}")
+    if not all(isinstance(w, int) and not isinstance(w, bool) and 0 <= w <= nrows for w in wind):
+        r.fail("env.wind", f"expected whole numbers from 0 to {nrows} (the map's height), one per column, got {wind!r}")
     return tuple(wind)
 
 

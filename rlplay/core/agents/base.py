@@ -38,7 +38,7 @@ class Transition(NamedTuple):
 class Update(NamedTuple):
     """What one ``learn`` call did, with the numbers, for the step inspector."""
 
-    kind: str  # "td" (tabular update), "sweep", "stored" (no update yet), "batch", "episode"
+    kind: str  # "td" (tabular update), "sweep", "improve" (a policy update), "stored" (no update yet), "batch", "episode"
     td_target: float | None = None
     td_error: float | None = None
     q_before: float | None = None
