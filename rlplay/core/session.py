@@ -356,7 +356,7 @@ class Session:
         self._version += 1
         stats = self.stats
         view = self.agent.view(self.obs)
-        for array in (view.q_table, view.values, view.greedy):
+        for array in (view.q_table, view.values, view.greedy, view.policy):
             if array is not None:
                 array.flags.writeable = False  # agents hand out copies; readers must not edit them
         return Snapshot(

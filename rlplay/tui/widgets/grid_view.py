@@ -62,7 +62,7 @@ class GridView(Widget):
     def show(self, snap: Any) -> None:
         view = snap.view
         values = None if view.values is None else np.asarray(view.values, dtype=np.float64)
-        policy = getattr(view, "policy", None)
+        policy = view.policy
         key = (snap.obs, snap.trail, None if values is None else values.tobytes(),
                None if view.greedy is None else np.asarray(view.greedy).tobytes(),
                None if policy is None else np.asarray(policy).tobytes())
