@@ -106,6 +106,19 @@ def test_policy_iteration_reaches_the_optimal_policy_in_three_policy_updates():
     assert "policy stable after 3 policy updates" in session.step().update.note
 
 
+
+@pytest.mark.parametrize("scene, best", [("windy", -15.0), ("cliff", -13.0)])
+def test_modified_policy_iteration_gets_there_where_evaluating_the_random_policy_takes_forever(scene, best):
+    # γ = 1: the random policy is worth −65,375 (cliff) or −6,184 (windy); evaluating it takes ~200,000 sweeps.
+    session = Session(load_scene(scene), algo="policy-iteration", params={"gamma": 1.0, "eval_sweeps": 3})
+    session.run(steps=200)
+    agent = session.agent
+    assert agent.stable and agent.sweeps < 100 and agent.converged
+    assert agent.v[session.env.unwrapped.start_state] == pytest.approx(best)
+    plain = Session(load_scene(scene), algo="policy-iteration", params={"gamma": 1.0})
+    plain.run(steps=200)
+    assert plain.agent.improvements == 0 and not plain.agent.converged
+
 def test_a_policy_update_on_demand_changes_the_policy_before_evaluation_converges():
     session = Session(load_scene("dp-gridworld"), algo="policy-iteration")
     session.run(steps=3)
