@@ -160,7 +160,13 @@ def test_no_preset_beats_the_optimum(name):
     if world.deterministic:
         # Without slip the best path is a fixed one; whatever changes with the steps left is
         # only about states too far from the goal to reach it in time.
-        assert world.value(exact.optimum(world.model, world.horizon).policy[-1]) == world.optimum()
+        stationary = exact.optimum(world.model, world.horizon).policy[-1]
+        if world.is_success_rate:  # reward only at G: every path that gets there in time ties; γ < 1 picks one
+            agent = Session(world.scene, algo="value-iteration", params={"gamma": 0.95}).agent
+            while not agent.converged:
+                agent.sweep()
+            stationary = _greedy(agent, agent.world.n_states)
+        assert world.value(stationary) == world.optimum()
 
 
 @pytest.mark.parametrize("name", GRID_SCENES)

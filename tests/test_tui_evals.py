@@ -81,7 +81,7 @@ async def test_many_evaluations_are_thinned_to_the_plot_width():
 @sync
 async def test_keep_best_evaluates_by_default_and_s_saves_the_best_agent(tmp_path):
     # The bundled cliff sets no eval_every. Seeded, 7,000 steps with an evaluation every 1,000:
-    # SARSA's greedy path is best (-17) at 4,000 and walks into the cliff again (-1000) at 7,000.
+    # SARSA's greedy path is best (-15) at 3,000; by 7,000 it has settled on a longer one (-17).
     app = make_app("cliff")
     async with app.run_test(size=SIZE) as pilot:
         assert app.session.evaluations.plan.every is None
@@ -96,13 +96,13 @@ async def test_keep_best_evaluates_by_default_and_s_saves_the_best_agent(tmp_pat
         await app.settle()
         session = app.session
         kept = session.snapshot.kept_eval
-        assert (kept.steps, kept.mean) == (4000, -17.0) and kept == session.snapshot.best_eval
-        assert session.evaluate(10) != [-17.0] * 10  # the current agent is not the best one
-        assert "s saves: best eval (-17 at 4,000)" in status(app)
+        assert (kept.steps, kept.mean) == (3000, -15.0) and kept == session.snapshot.best_eval
+        assert session.evaluate(10) != [-15.0] * 10  # the current agent is not the best one
+        assert "s saves: best eval (-15 at 3,000)" in status(app)
 
         best_file = tmp_path / "best.rlplay"
         await save_as(pilot, best_file)
-        assert f"Saved the best eval (-17 at 4,000) to {best_file}" in notes(app)
+        assert f"Saved the best eval (-15 at 3,000) to {best_file}" in notes(app)
         loaded = Session.load(str(best_file))
         assert (loaded.stats.episodes, loaded.total_steps) == (kept.episodes, kept.steps)
         # Its greedy play on that evaluation's own episodes is what the evaluation saw.

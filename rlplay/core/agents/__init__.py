@@ -22,6 +22,10 @@ ALGORITHMS: dict[str, str] = {
     "sarsa": "rlplay.core.agents.sarsa:Sarsa",
     "expected-sarsa": "rlplay.core.agents.expected_sarsa:ExpectedSarsa",
     "value-iteration": "rlplay.core.agents.value_iteration:ValueIteration",
+    "sarsa-lambda": "rlplay.core.agents.sarsa_lambda:SarsaLambda",
+    "q-lambda": "rlplay.core.agents.q_lambda:QLambda",
+    "dyna-q": "rlplay.core.agents.dyna_q:DynaQ",
+    "monte-carlo": "rlplay.core.agents.monte_carlo:MonteCarlo",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

@@ -1,7 +1,13 @@
-"""What the tabular TD agents share: a Q-table, ε-greedy acting and the common settings.
+"""What the tabular agents share: a Q-table, ε-greedy acting and the common settings.
 
 The Q-table is kept as a list of Python lists: the per-step max/argmax over a handful of actions
 is several times faster on lists than on numpy rows, and training speed is what people watch.
+
+Equal action values are common (a zero-initialised table with rewards only at the goal is all
+ties): taking the first of them walks a fresh agent into the same wall every time. So, as in
+Sutton & Barto, ties are broken at random while acting, with the agent's own seeded draws (runs
+stay byte-identical). ``greedy`` (evaluation) must not consume those draws, or evaluating would
+change training: it breaks ties by an order fixed per state, drawn once from the seed.
 """
 
 from __future__ import annotations
@@ -14,10 +20,12 @@ import numpy as np
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.params import hp
 
+TIES = ("random", "first")
+
 
 @dataclass(frozen=True)
 class TabularConfig:
-    """Settings of the tabular TD methods (Q-learning, SARSA, Expected SARSA)."""
+    """Settings of the tabular TD methods (Q-learning, SARSA, Expected SARSA, ...)."""
 
     alpha: float = hp(0.1, "Step size α: how far each update moves Q(s, a) toward its target.", low=0.0, low_open=True, high=1.0)
     gamma: float = hp(0.99, "Discount factor γ for future rewards.", low=0.0, high=1.0)
@@ -25,6 +33,7 @@ class TabularConfig:
     epsilon_min: float = hp(0.0, "Floor for ε when it decays.", low=0.0, high=1.0)
     epsilon_decay: float = hp(1.0, "ε is multiplied by this after every episode (1 = no decay).", low=0.0, low_open=True, high=1.0)
     q_init: float = hp(0.0, "Initial value of every Q(s, a); optimistic values explore.", live=False)
+    ties: str = hp("random", "Greedy choice among equal values: random (seeded), or the first action.", choices=TIES)
 
 
 class TabularAgent(Agent):
@@ -40,6 +49,13 @@ class TabularAgent(Agent):
         # seeded from self.rng keeps runs reproducible while the hot loop stays cheap.
         self._random = np.random.Generator(np.random.PCG64(self.rng.integers(2**63))).random
         self._draws: list[float] = []
+        # greedy()'s tie order: search from this action on, per state. A stream of its own, so
+        # ties = "first" leaves every other draw, and so every result, as it was before ties existed.
+        self._tie_start = np.random.default_rng([seed, 1]).integers(self.n_actions, size=world.n_states)
+        self._random_ties = config.ties == "random"
+
+    def config_changed(self, name: str) -> None:
+        self._random_ties = self.config.ties == "random"
 
     def _uniform(self) -> float:
         # Draws come in blocks of 1024: one numpy call instead of one per step.
@@ -48,7 +64,12 @@ class TabularAgent(Agent):
         return self._draws.pop()
 
     def _best(self, row: list[float]) -> int:
-        return row.index(max(row))
+        """The greedy action while acting: ties broken by a fresh seeded draw."""
+        top = max(row)
+        if not self._random_ties or row.count(top) == 1:
+            return row.index(top)
+        tied = [a for a, q in enumerate(row) if q == top]
+        return tied[min(int(self._uniform() * len(tied)), len(tied) - 1)]
 
     def epsilon_greedy(self, s: int) -> int:
         if self._uniform() < self.config.epsilon:
@@ -67,13 +88,27 @@ class TabularAgent(Agent):
         return Update("td", target, error, before, row[t.action], next_action=next_action)
 
     def greedy(self, obs: Any) -> int:
-        return self._best(self.q[obs])
+        """The greedy action for evaluation: ties broken by the state's fixed order, no draw."""
+        row = self.q[obs]
+        top = max(row)
+        if not self._random_ties or row.count(top) == 1:
+            return row.index(top)
+        start, n = int(self._tie_start[obs]), self.n_actions
+        return next((start + k) % n for k in range(n) if row[(start + k) % n] == top)
+
+    def greedy_actions(self, table: np.ndarray) -> np.ndarray:
+        """``greedy`` for every state at once (the arrows a grid view draws)."""
+        if not self._random_ties:
+            return table.argmax(axis=1)
+        n = self.n_actions
+        place = (np.arange(n)[None, :] - self._tie_start[:, None]) % n  # each action's place in the search
+        return np.where(table == table.max(axis=1, keepdims=True), place, n).argmin(axis=1)
 
     def view(self, obs: Any) -> AgentView:
         table = np.array(self.q, dtype=np.float64)
         return AgentView(
             current={"q": tuple(self.q[obs])} if obs is not None else {},
-            q_table=table, values=table.max(axis=1), greedy=table.argmax(axis=1),
+            q_table=table, values=table.max(axis=1), greedy=self.greedy_actions(table),
         )
 
     def state_dict(self) -> dict[str, Any]:

@@ -1,14 +1,16 @@
-"""Environments: rlplay's GridWorld, gymnasium ids, and a discretiser for tabular agents."""
+"""Environments: rlplay's GridWorld, gymnasium ids, and what tabular agents need: a discretiser for
+continuous observations, one index for a Tuple of Discrete ones."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 
+from rlplay.core.envs.discrete_tuple import FlattenDiscreteTuple, is_discrete_tuple
 from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.scenes import GridSpec, Scene
 
-__all__ = ["GridWorld", "Discretise", "make_env", "register", "step_limit"]
+__all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
 ENV_ID = "rlplay/GridWorld-v0"
 
@@ -20,7 +22,8 @@ def register() -> None:
 
 
 def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
-    """The scene's environment; ``discrete_obs`` wraps continuous observations in the discretiser.
+    """The scene's environment; ``discrete_obs`` wraps continuous observations in the discretiser
+    and a Tuple of Discrete ones in one index.
 
     Grid worlds are built directly (no checker wrappers) so stepping them costs as little as possible.
     """
@@ -31,6 +34,8 @@ def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
     if discrete_obs and isinstance(env.observation_space, gym.spaces.Box):
         low, high = default_bounds(scene)
         env = Discretise(env, bins=default_bins(scene, len(low)), low=low, high=high)
+    elif discrete_obs and is_discrete_tuple(env.observation_space):
+        env = FlattenDiscreteTuple(env)
     return env
 
 
