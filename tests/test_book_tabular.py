@@ -84,7 +84,7 @@ def test_dyna_q_plans_with_the_pairs_its_model_has_seen():
     assert (update.q_before, update.q_after) == (0.0, pytest.approx(1.4))  # the real update: 0.5 · (1 + 0.9 · 2)
     assert agent.q[0][0] == pytest.approx(2.1)  # then one planning update from Model(0, 0): 1.4 + 0.5 · (2.8 − 1.4)
     assert agent.model == {(0, 0): (1.0, 1, False)}
-    assert "then 1 planning updates" in update.note
+    assert "then 1 planning update;" in update.note
 
 
 def test_prioritized_sweeping_updates_the_predecessors_of_a_changed_state():

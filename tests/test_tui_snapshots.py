@@ -144,3 +144,73 @@ def test_keep_best_on_a_small_terminal(snap_compare):
         await trained(60)(pilot)
 
     assert snap_compare(make_app(grid_scene(eval_every=100)), terminal_size=SMALL, run_before=run_before)
+
+
+# The book's maze (Example 8.1) and Blackjack, pinned here like CartPole.
+DYNA_MAZE = parse_scene('''
+title = "Dyna maze"
+description = "Sutton & Barto, Example 8.1."
+seed = 0
+
+[env]
+kind = "grid"
+step_reward = 0.0
+map = """
+.......#G
+..#....#.
+S.#....#.
+..#......
+.....#...
+.........
+"""
+
+[env.legend]
+G = { type = "goal", reward = 1.0 }
+
+[agent]
+algo = "dyna-q"
+alpha = 0.1
+gamma = 0.95
+epsilon = 0.1
+planning_steps = 5
+
+[train]
+solved = 1.0
+''', source="test", name="dyna-maze-test")
+
+BLACKJACK = parse_scene('''
+title = "Blackjack"
+description = "Sutton & Barto, Example 5.3."
+seed = 0
+
+[env]
+kind = "gym"
+id = "Blackjack-v1"
+
+[env.kwargs]
+sab = true
+
+[agent]
+algo = "monte-carlo"
+epsilon = 0.0
+exploring_starts = true
+''', source="test", name="blackjack-test")
+
+
+def test_sarsa_lambda_step_updates_the_trace(snap_compare):
+    # The inspector says how many pairs the step's TD error moved and the largest change; λ in the panel.
+    assert snap_compare(make_app(grid_scene(), algo="sarsa-lambda"), terminal_size=WIDE, run_before=keys("e", "n", "n"))
+
+
+def test_q_lambda_step(snap_compare):
+    assert snap_compare(make_app(grid_scene(), algo="q-lambda"), terminal_size=WIDE, run_before=keys("e", "n", "n"))
+
+
+def test_dyna_q_model_cells_and_planning_updates(snap_compare):
+    # Twelve real steps: the cells the model has not seen are dark; the inspector counts the planning updates.
+    assert snap_compare(make_app(DYNA_MAZE), terminal_size=WIDE, run_before=keys(*["n"] * 12))
+
+
+def test_blackjack_monte_carlo_episode_update(snap_compare):
+    # The state by its parts, stick/hit, and the update made at the episode's end with its returns.
+    assert snap_compare(make_app(BLACKJACK), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))

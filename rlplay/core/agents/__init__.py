@@ -59,14 +59,18 @@ def make_config(algo: str, params: dict[str, Any], prefix: str = "") -> Any:
 def fit_problem(algo: str, scene: "Scene") -> str | None:
     """Why ``algo`` cannot run on ``scene``, or None if it can."""
     cls = agent_class(algo)
-    if cls.needs_model and not scene.is_grid:
-        import gymnasium
+    if scene.is_grid or not (cls.needs_model or not cls.tabular):
+        return None
+    import gymnasium
 
-        env = gymnasium.make(scene.env.id, **dict(scene.env.kwargs))
-        has_model = hasattr(env.unwrapped, "P")
-        env.close()
-        if not has_model:
-            return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
+    env = gymnasium.make(scene.env.id, **dict(scene.env.kwargs))
+    has_model = hasattr(env.unwrapped, "P")
+    space = env.observation_space
+    env.close()
+    if cls.needs_model and not has_model:
+        return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
+    if not cls.tabular and not isinstance(space, (gymnasium.spaces.Box, gymnasium.spaces.Discrete)):
+        return f"{algo} needs a vector or discrete observation; {scene.env.id} has a {type(space).__name__} (try monte-carlo or q-learning)"
     return None
 
 

@@ -55,10 +55,10 @@ class DynaQ(TabularAgent):
         if self.config.prioritized:
             self._push(t.obs, t.action, abs(update.td_error))
             done = self._sweep(n)
-            how = f"{done} prioritized planning updates ({len(self.queue)} queued)"
+            how = f"{done} prioritized planning update{'s' * (done != 1)} ({len(self.queue)} queued)"
         else:
             done = self._plan(n)
-            how = f"{done} planning updates"
+            how = f"{done} planning update{'s' * (done != 1)}"
         return update._replace(note=f"then {how}; the model knows {len(self.model)} pairs")
 
     def remember(self, s: int, a: int, r: float, s2: int, terminated: bool) -> None:

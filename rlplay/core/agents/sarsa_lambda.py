@@ -69,7 +69,7 @@ class SarsaLambda(Sarsa):
                 del self.traces[(s, a)]
             else:
                 self.traces[(s, a)] = e * decay
-        note = f"traces: {changed} pairs updated, largest change {largest:.3g}"
+        note = f"traces: {changed} pair{'s' * (changed != 1)} updated, largest change {largest:.3g}"
         if not keep:
             note += "; a′ exploratory: traces cut"
         return Update("td", target, delta, before, self.q[t.obs][t.action], next_action=next_action, note=note)

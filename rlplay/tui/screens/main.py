@@ -25,7 +25,7 @@ from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
-from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView
+from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView, tuple_text
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
@@ -54,6 +54,8 @@ def state_labeller(session: "Session"):
     if isinstance(env, GridWorld):
         ncols = env.ncols
         return lambda s: f"{int(s) // ncols},{int(s) % ncols}"
+    if hasattr(env, "codec"):  # a Tuple observation flattened for a tabular agent: its parts
+        return tuple_text(session.scene.env.id, env.codec, short=True)
 
     def label(s: Any) -> str:
         if isinstance(s, np.ndarray):
@@ -65,7 +67,8 @@ def state_labeller(session: "Session"):
 # gymnasium envs name their actions only in their docs.
 KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1"),
                  "Taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
-                 "FrozenLake": ("left", "down", "right", "up"), "CliffWalking": ("up", "right", "down", "left")}
+                 "FrozenLake": ("left", "down", "right", "up"), "CliffWalking": ("up", "right", "down", "left"),
+                 "Blackjack": ("stick", "hit")}
 
 
 def action_names(session: "Session") -> tuple[str, ...]:
@@ -131,6 +134,8 @@ class MainScreen(Screen):
                         yield grid
                     elif scene.env.id.startswith("CartPole"):
                         yield CartPoleView(id="cartpole")
+                    elif hasattr(env, "codec"):
+                        yield TupleStateView(scene.env.id, env.codec, id="tuple-state")
                     elif (ansi := AnsiView.make(scene)) is not None:
                         yield AnsiView(ansi, id="ansi")
                     else:
@@ -187,7 +192,7 @@ class MainScreen(Screen):
         self.redraws.append(time.perf_counter())
         status.running, status.speed = running, self.rl_app.speed
         status.show(snap)
-        for widget in self.query("#grid, #cartpole, #ansi, #observation"):
+        for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state"):
             widget.show(snap)  # type: ignore[attr-defined]
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
         shown = dict(snap.hyperparameters)

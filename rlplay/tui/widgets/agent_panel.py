@@ -22,7 +22,8 @@ SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min
            "lr": "lr", "learning_rate": "lr", "theta": "θ", "tau": "τ", "gae_lambda": "GAE λ",
            "exploration_steps": "ε steps", "learning_starts": "warm-up", "train_freq": "train every",
            "gradient_steps": "grad steps", "target_update": "target every", "max_grad_norm": "grad clip",
-           "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps"}
+           "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps",
+           "lam": "λ", "planning_steps": "planning"}
 
 
 def label_for(name: str) -> str:

@@ -22,6 +22,7 @@ FIXED = {  # cells whose colour says what they are, not their value
 }
 WALL = Style(color="rgb(120,120,120)")
 PLAIN = Style(bgcolor="rgb(45,45,60)")
+UNMODELLED = Style(bgcolor="rgb(22,22,28)")  # a cell a model-based agent (Dyna-Q) has not seen yet
 AGENT = Style(color="rgb(255,220,60)", bold=True)
 TRAIL = Style(color="rgb(240,200,90)")
 ARROW = Style(color="rgb(220,220,230)")
@@ -48,19 +49,22 @@ class GridView(Widget):
         self._values: np.ndarray | None = None
         self._greedy: np.ndarray | None = None
         self._trail: frozenset[int] = frozenset()
+        self._known: frozenset[int] | None = None  # the states the agent's model knows, if it has one
         self._legend_size: list[int] = []
 
     def show(self, snap: Any) -> None:
         view = snap.view
         values = None if view.values is None else np.asarray(view.values, dtype=np.float64)
+        known = view.stats.get("model_states")
         key = (snap.obs, snap.trail, None if values is None else values.tobytes(),
-               None if view.greedy is None else np.asarray(view.greedy).tobytes())
+               None if view.greedy is None else np.asarray(view.greedy).tobytes(), known)
         if key == self._key:
             return
         self._key = key
         self._agent = int(snap.obs)
         self._values, self._greedy = values, view.greedy
         self._trail = frozenset(snap.trail)
+        self._known = known
         # A layout pass costs far more than a repaint: only when the legend's size changed.
         legend = [line.cell_len for line in self._legend(self._cell_width())]
         self.refresh(layout=legend != self._legend_size)
@@ -101,6 +105,8 @@ class GridView(Widget):
                 text.append("█" * w, WALL)
                 continue
             style = FIXED.get(kind)
+            if style is None and self._known is not None and s not in self._known:
+                style = UNMODELLED
             if style is None:
                 style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
             glyph = GLYPHS[kind]
@@ -148,4 +154,8 @@ class GridView(Widget):
         if "wall" in present:
             line.append("█", WALL)
             line.append(" wall", "dim")
+        if self._known is not None:
+            line.append("  ")
+            line.append(" ", UNMODELLED)
+            line.append(" not in model", "dim")
         return line

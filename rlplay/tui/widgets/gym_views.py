@@ -1,5 +1,6 @@
 """Views of gymnasium worlds: CartPole drawn from its observation (track, cart, pole at its real
-angle), the ANSI picture of toy-text envs (Taxi, ...), and labelled numbers for anything else."""
+angle), the ANSI picture of toy-text envs (Taxi, ...), a Tuple observation by its parts
+(Blackjack's "player 14 · dealer 10 · usable ace"), and labelled numbers for anything else."""
 
 from __future__ import annotations
 
@@ -161,3 +162,54 @@ class ObservationView(Widget):
             text.append(f"{label:>10} ", "dim")
             text.append((fmt(float(value), 10) if isinstance(value, (int, float)) else str(value)) + "\n")
         return text
+
+
+def _card(value: int) -> str:
+    return "A" if value == 1 else str(value)
+
+
+def blackjack_parts(parts: Sequence[int]) -> str:
+    player, dealer, ace = parts
+    return f"player {player} · dealer {_card(dealer)} · {'usable ace' if ace else 'no usable ace'}"
+
+
+def blackjack_short(parts: Sequence[int]) -> str:
+    player, dealer, ace = parts
+    return f"{player} v {_card(dealer)}{' ace' if ace else ''}"
+
+
+# How the parts of a Tuple observation read, by env id prefix: (in full, in a table row).
+TUPLE_TEXT = {"Blackjack": (blackjack_parts, blackjack_short)}
+
+
+def tuple_text(env_id: str, codec: Any, short: bool = False):
+    """A function from a flattened state index to its parts as text."""
+    for prefix, (full, brief) in TUPLE_TEXT.items():
+        if env_id.startswith(prefix):
+            named = brief if short else full
+            return lambda s: named(codec.parts(s))
+    joiner = " " if short else " · "
+    return lambda s: joiner.join(f"obs[{i}] {v}" for i, v in enumerate(codec.parts(s)))
+
+
+class TupleStateView(Widget):
+    """The state of a Tuple-observation env (flattened for tabular agents), by its parts."""
+
+    DEFAULT_CSS = """
+    TupleStateView { width: 1fr; height: auto; }
+    """
+
+    def __init__(self, env_id: str, codec: Any, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.describe = tuple_text(env_id, codec)
+        self._obs: Any = None
+
+    def show(self, snap: Any) -> None:
+        if snap.obs != self._obs:
+            self._obs = snap.obs
+            self.refresh(layout=True)
+
+    def render(self) -> Text:
+        if self._obs is None:
+            return Text("no observation yet", style="dim")
+        return Text(self.describe(self._obs), style="bold")

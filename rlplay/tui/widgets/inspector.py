@@ -45,8 +45,9 @@ class StepInspector(Widget):
             text.append("  a′ ", "dim").append(self._action(u.next_action))
         text.append("\n")
         if u.td_target is not None:
-            text.append("TD target ", "dim").append(fmt(u.td_target))
-            text.append("   TD error ", "dim").append(fmt(u.td_error))
+            target, error = ("return G ", "   G − Q ") if u.kind == "episode" else ("TD target ", "   TD error ")
+            text.append(target, "dim").append(fmt(u.td_target))
+            text.append(error, "dim").append(fmt(u.td_error))
             text.append("\n")
         if u.q_before is not None and u.q_after is not None:
             name = "V(s)" if u.kind == "sweep" else "Q(s,a)"
