@@ -218,11 +218,11 @@ def test_monte_carlo_es_learns_blackjack_close_to_the_exact_optimum():
     optimum, best = blackjack_dp.optimal_policy(), blackjack_dp.expected_return(None)
     assert best == pytest.approx(-0.0431, abs=1e-4)
     session = Session(load_scene("blackjack"), seed=11)
-    session.run(episodes=20_000, publish_hz=0)
+    session.run(episodes=30_000, publish_hz=0)
     codec = session.env.codec
     policy = lambda obs: session.agent.greedy(codec.index(obs))  # noqa: E731
     right = sum(policy(obs) == action for obs, action in optimum.items())
-    assert right >= 160, right  # of 200
+    assert right >= 165, right  # of 200 (seeds at random: 20,000 episodes 167-175, 30,000 173-178, 200,000 184-195)
     assert blackjack_dp.expected_return(policy) > best - 0.03
     assert all(policy((20, dealer, ace)) == blackjack_dp.STICK for dealer in range(1, 11) for ace in (0, 1))
 
