@@ -116,6 +116,13 @@ def test_monte_carlo_averages_first_visit_returns_at_the_episode_end():
     assert agent.visits[0][0] == 2
 
 
+def test_monte_carlo_cut_by_a_time_limit_estimates_the_rest_of_the_return():
+    agent = _agent("monte-carlo", gamma=0.5)
+    agent.q[2] = [3.0, 5.0]
+    update = agent.learn(_t(0, 0, 1.0, 2, truncated=True))
+    assert agent.q[0][0] == pytest.approx(1.0 + 0.5 * 5.0) and "tail estimated" in update.note
+
+
 def test_monte_carlo_with_exploring_starts_opens_every_episode_at_random():
     agent = _agent("monte-carlo", n_actions=4, epsilon=0.0, exploring_starts=True)
     agent.q[0] = [0.0, 0.0, 5.0, 0.0]

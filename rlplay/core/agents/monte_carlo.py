@@ -77,7 +77,9 @@ class MonteCarlo(TabularAgent):
             used.append(returns[i])
         self.episode = []
         shown = ", ".join(f"{g:.3g}" for g in used[:6]) + (", …" if len(used) > 6 else "")
-        note = f"episode end: {len(used)} first visit{'s' * (len(used) != 1)} updated; returns G: {shown}" + (" (tail estimated: time limit)" if truncated else "")
+        note = f"episode end: {len(used)} first visit{'s' * (len(used) != 1)} updated; returns G: {shown}"
+        if truncated:
+            note += " (tail estimated: time limit)"
         g_last = returns[first[(last_s, last_a)]]
         return Update("episode", g_last, g_last - before, before, self.q[last_s][last_a], note=note)
 
