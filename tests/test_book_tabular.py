@@ -255,11 +255,13 @@ def test_the_blackjack_dp_is_gymnasiums_game():
 
 
 # --- the run: live settings, save and load, determinism -----------------------------------
-def test_lambda_is_live_it_sets_the_decay_of_the_next_step():
-    session = Session(load_scene("maze-lambda"), seed=0)
+@pytest.mark.parametrize("algo", ["sarsa-lambda", "q-lambda"])
+def test_lambda_is_live_it_sets_the_decay_of_the_next_step(algo):
+    session = Session(load_scene("maze-lambda"), algo=algo, seed=0)
     session.run(steps=50)
     session.set_hyperparameter("lam", 0.5)
-    result = session.step()
+    while "traces cut" in (result := session.step()).update.note:
+        pass
     t = result.transition
     assert session.agent.traces[(t.obs, t.action)] == pytest.approx(0.95 * 0.5)
 

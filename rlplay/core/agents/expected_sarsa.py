@@ -20,6 +20,6 @@ class ExpectedSarsa(TabularAgent):
         if t.terminated:
             return self.td_update(t, t.reward)
         nxt = self.q[t.next_obs]
-        # ε spread evenly over all actions, the rest on the greedy one (first of ties, as act does).
+        # ε spread evenly over all actions, the rest on a greedy one (any of ties: they share the max).
         expected = cfg.epsilon * sum(nxt) / self.n_actions + (1.0 - cfg.epsilon) * max(nxt)
         return self.td_update(t, t.reward + cfg.gamma * expected)
