@@ -1,4 +1,4 @@
-"""The ``rlplay`` command: the playground (default), and headless train / sweep / eval / scenes / check.
+"""The ``rlplay`` command: the playground (default), serve, and headless train / sweep / eval / scenes / check.
 
 Heavy modules (the engine, rich, Textual, torch) are imported inside the commands, so
 ``rlplay --help`` stays instant.
@@ -83,6 +83,14 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON instead of the table and chart")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    serve = sub.add_parser("serve", help="serve the playground to a browser: one process per tab", description=(
+        "Serve the playground to a browser. Each tab gets its own playground process, running as you, "
+        "ended when the tab closes; every path typed in it stays inside --root."))
+    serve.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: gridworld)")
+    serve.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1, this machine only)")
+    serve.add_argument("--port", type=int, default=8000, help="port (default: 8000)")
+    serve.add_argument("--root", default=".", metavar="DIR", help="the folder typed paths must stay inside (default: the current one)")
+
     ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
     ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")
     ev.add_argument("--episodes", type=int, default=None, metavar="N", help="evaluation episodes (default: the scene's)")
@@ -154,7 +162,11 @@ def make_session(scene_ref: str, args: argparse.Namespace, *, announce: bool = F
 
 # --- commands -----------------------------------------------------------------------------
 def cmd_play(args: argparse.Namespace) -> int:
+    from rlplay.core.paths import served_root
     from rlplay.core.session import Session
+
+    if served_root() is not None:
+        _end_with_server()
 
     if args.load:
         session = Session.load(args.load, algo=args.algo)
@@ -164,6 +176,17 @@ def cmd_play(args: argparse.Namespace) -> int:
 
     RlplayApp(session).run()
     return 0
+
+
+def _end_with_server() -> None:
+    """A browser tab's process: Linux sends it SIGTERM (a clean quit) when the server dies, even by SIGKILL."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # no prctl (not Linux): the tab ends when the server asks it to, as it does anyway
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -177,6 +200,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from rlplay.cli_sweep import sweep
 
     return sweep(args)
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from rlplay.core.errors import RlplayError
+
+    try:
+        from rlplay.cli_serve import serve
+    except ImportError as exc:
+        raise RlplayError(f"rlplay serve needs textual-serve ({exc.name} is missing): pip install 'rlplay[serve]'") from None
+    return serve(args)
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
@@ -232,4 +265,4 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 2 if bad else 0
 
 
-COMMANDS = {"play": cmd_play, "train": cmd_train, "sweep": cmd_sweep, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
+COMMANDS = {"play": cmd_play, "train": cmd_train, "sweep": cmd_sweep, "serve": cmd_serve, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}

@@ -43,3 +43,21 @@ def workers(pid: int) -> dict[int, str]:
         if "spawn_main" in command:
             out[child] = start
     return out
+
+
+def group(pgid: int) -> dict[int, str]:
+    """pid -> start time of each live process in process group ``pgid`` (a session a test started)."""
+    out = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            fields = stat(int(entry))
+            if fields and int(fields[2]) == pgid:
+                out[int(entry)] = fields[19]
+    return out
+
+
+def cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from rlplay.core.errors import HyperparameterError, SceneError
+from rlplay.core.paths import refuse_module_id
 
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
 ON_ENTER = ("end", "restart", "none")
@@ -301,6 +302,9 @@ def _goal_reachable(spec: GridSpec, start: tuple[int, int]) -> bool:
 def _gym(r: "_Reader", t: dict) -> GymSpec:
     r.keys("env.", t, ("kind", "id", "kwargs", "discretise"))
     env_id = r.get(t, "id", str, prefix="env.")
+    refused = refuse_module_id(env_id)
+    if refused:  # before gymnasium sees the id: it would import the module
+        r.fail("env.id", refused)
     import gymnasium
 
     try:

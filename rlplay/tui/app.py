@@ -9,7 +9,7 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
-from typing import Iterable
+from typing import Callable, Iterable
 
 from textual.app import App, SystemCommand
 from textual.message import Message
@@ -19,6 +19,7 @@ from textual.worker import get_current_worker
 from rlplay.core import agents
 from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
+from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.scenes import Scene, bundled_names, load_scene
 from rlplay.core.session import Session
 from rlplay.tui.engine import Engine, Job
@@ -157,7 +158,9 @@ class RlplayApp(App):
         self._replace(build, f"Algorithm: {algo}", True)
 
     def switch_scene(self, ref: str) -> None:
-        self._replace(lambda s: Session(load_scene(ref)), f"Scene: {ref}", True)
+        scene_ref = self.typed(ref, lambda text: typed_scene(text, bundled_names()))
+        if scene_ref is not None:
+            self._replace(lambda s: Session(load_scene(scene_ref)), f"Scene: {ref}", True)
 
     def _between_runs(self, call) -> None:
         """Run ``call`` on the session between two training runs: pause, call, carry on if it ran."""
@@ -168,8 +171,10 @@ class RlplayApp(App):
 
     def save(self, path: str) -> None:
         """Save what the status bar says ``s`` saves: the kept best evaluation's agent, or the current one."""
-        self.last_path = path
-        self._between_runs(lambda s: save_agent(s, path))
+        target = self.typed(path)
+        if target is not None:
+            self.last_path = path
+            self._between_runs(lambda s: save_agent(s, target))
 
     def toggle_keep_best(self) -> None:
         current = self.keep_best if self.keep_best is not None else self.session.snapshot.keeps_best
@@ -177,8 +182,10 @@ class RlplayApp(App):
         self._between_runs(lambda s: set_keep_best(s, on))
 
     def load(self, path: str) -> None:
-        self.last_path = path
-        self._replace(lambda s: Session.load(path), f"Loaded {path}", True)
+        source = self.typed(path)
+        if source is not None:
+            self.last_path = path
+            self._replace(lambda s: Session.load(source), f"Loaded {path}", True)
 
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
@@ -187,6 +194,14 @@ class RlplayApp(App):
         return self._fits[scene.source]
 
     # --- dialogs ---------------------------------------------------------------------------
+    def typed(self, text: str, confine: Callable[[str], str] = typed_path) -> str | None:
+        """A path the user typed, kept inside the served folder when served; None (and a notification) if refused."""
+        try:
+            return confine(text)
+        except PathRefused as exc:
+            self.notify(str(exc), title="Refused", severity="error", timeout=8)
+            return None
+
     def ask_save(self) -> None:
         default = self.last_path or f"{self.session.scene.name}-{self.session.algo}.rlplay"
         self.push_screen(PathPrompt("Save the agent to", default), lambda p: p and self.save(p))

@@ -1,0 +1,70 @@
+"""Served mode: the one folder a browser user's paths must stay inside.
+
+``rlplay serve`` runs one playground process per browser tab, as the person who started the
+server, with ``RLPLAY_ROOT`` set to the served folder. In such a process every path a user types
+(save, load, open a scene, the editor's save) goes through :func:`confine`, and a scene's
+gymnasium id may not name a module to import (``module:Env``): the browser user must not be able
+to read or write outside the folder, or make the process import code.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from rlplay.core.errors import RlplayError
+
+ROOT_ENV = "RLPLAY_ROOT"
+
+
+class PathRefused(RlplayError):
+    """A typed path that would leave the served folder."""
+
+
+def served_root() -> Path | None:
+    """The folder this process is confined to when served (``RLPLAY_ROOT``); None: not served."""
+    value = os.environ.get(ROOT_ENV)
+    return Path(value) if value else None
+
+
+def confine(path: str | os.PathLike, root: str | os.PathLike) -> Path:
+    """``path`` as a user typed it, resolved inside ``root``; PathRefused if it leads out.
+
+    Refused: absolute paths, any ``..``, and symbolic links whose target is outside ``root``
+    (checked on the fully resolved path, so a link anywhere along the way counts).
+    """
+    text = os.fspath(path).strip()
+    if not text:
+        raise PathRefused("expected a file name")
+    typed = Path(text)
+    if typed.is_absolute():
+        raise PathRefused(f"{text}: absolute paths are refused here; expected a path inside the served folder")
+    if ".." in typed.parts:
+        raise PathRefused(f"{text}: '..' is refused here; expected a path inside the served folder")
+    base = Path(root).resolve()
+    full = (base / typed).resolve()
+    if not full.is_relative_to(base):
+        raise PathRefused(f"{text}: a symbolic link leads out of the served folder; expected a path inside it")
+    return full
+
+
+def typed_path(text: str) -> str:
+    """A path typed in the app: confined to the served folder when served, as typed otherwise."""
+    root = served_root()
+    return text if root is None else str(confine(text, root))
+
+
+def typed_scene(text: str, bundled: list[str]) -> str:
+    """A scene typed in the app: a bundled scene's name, or a file path (confined when served)."""
+    root = served_root()
+    if root is None or (text in bundled and not (root / text).exists()):
+        return text
+    return str(confine(text, root))
+
+
+def refuse_module_id(env_id: str) -> str | None:
+    """Why ``env_id`` may not be used in this process (a ``module:Env`` id when served), or None."""
+    if ":" in env_id and served_root() is not None:
+        module = env_id.split(":", 1)[0]
+        return f"{env_id!r} names a module to import ({module}); refused when served: expected a registered id such as CartPole-v1"
+    return None

@@ -1,0 +1,189 @@
+"""Served mode's refusals: paths out of the served folder, module:Env ids, a host other than this machine."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from rlplay.cli import build_parser, main
+from rlplay.core.errors import SceneError
+from rlplay.core.paths import ROOT_ENV, PathRefused, confine, typed_path, typed_scene
+from rlplay.core.scenes import bundled_names, load_scene, parse_scene
+from rlplay.tui.screens.dialogs import PathPrompt, ScenePicker
+from tui_support import make_app, sync, wait_for, wait_for_session
+
+GYM_SCENE = '''
+title = "Probe"
+description = "A gym scene."
+[env]
+kind = "gym"
+id = "{id}"
+[agent]
+algo = "dqn"
+'''
+
+
+@pytest.fixture
+def served(tmp_path, monkeypatch):
+    """This process served from ``tmp_path/root`` (as each tab's process is), with ``tmp_path/outside`` beside it."""
+    root, outside = tmp_path / "root", tmp_path / "outside"
+    root.mkdir()
+    outside.mkdir()
+    monkeypatch.setenv(ROOT_ENV, str(root))
+    return root
+
+
+# --- the one core function -----------------------------------------------------------------
+def test_confine_keeps_paths_inside_the_root(tmp_path):
+    (tmp_path / "runs").mkdir()
+    assert confine("agent.rlplay", tmp_path) == tmp_path.resolve() / "agent.rlplay"
+    assert confine(" runs/./a.rlplay ", tmp_path) == tmp_path.resolve() / "runs" / "a.rlplay"
+    (tmp_path / "inner").symlink_to(tmp_path / "runs")  # a link that stays inside is fine
+    assert confine("inner/a.rlplay", tmp_path) == tmp_path.resolve() / "runs" / "a.rlplay"
+
+
+@pytest.mark.parametrize("typed, why", [
+    ("../x.rlplay", "'..' is refused"),
+    ("runs/../../x.rlplay", "'..' is refused"),
+    ("runs/..", "'..' is refused"),
+    ("/etc/passwd", "absolute paths are refused"),
+    ("", "expected a file name"),
+])
+def test_confine_refuses_dot_dot_and_absolute_paths(tmp_path, typed, why):
+    with pytest.raises(PathRefused, match=why):
+        confine(typed, tmp_path)
+
+
+def test_confine_refuses_symlinks_out_of_the_root(tmp_path):
+    root, outside = tmp_path / "root", tmp_path / "outside"
+    root.mkdir()
+    outside.mkdir()
+    (root / "out").symlink_to(outside)
+    (root / "secret.toml").symlink_to(outside / "secret.toml")
+    for typed in ("out/agent.rlplay", "secret.toml", "out"):
+        with pytest.raises(PathRefused, match="symbolic link leads out of the served folder"):
+            confine(typed, root)
+
+
+def test_typed_paths_are_untouched_when_not_served(monkeypatch):
+    monkeypatch.delenv(ROOT_ENV, raising=False)
+    assert typed_path("../x.rlplay") == "../x.rlplay"
+    assert typed_scene("/abs/world.toml", bundled_names()) == "/abs/world.toml"
+
+
+def test_typed_scene_when_served(served):
+    names = bundled_names()
+    assert typed_scene("cliff", names) == "cliff"  # a bundled scene is not a path
+    assert typed_scene("mine.toml", names) == str(served.resolve() / "mine.toml")
+    with pytest.raises(PathRefused):
+        typed_scene("../mine.toml", names)
+
+
+# --- gymnasium ids ---------------------------------------------------------------------------
+def test_a_module_id_is_refused_when_served_before_anything_is_imported(served, tmp_path, monkeypatch):
+    (tmp_path / "rlplay_probe_module.py").write_text("import pathlib\npathlib.Path(__file__).with_suffix('.imported').touch()\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(SceneError, match=r"env\.id: 'rlplay_probe_module:Probe-v0' names a module to import .* refused when served"):
+        parse_scene(GYM_SCENE.format(id="rlplay_probe_module:Probe-v0"), source="probe.toml", name="probe")
+    assert "rlplay_probe_module" not in sys.modules
+    assert not (tmp_path / "rlplay_probe_module.imported").exists()
+    # A registered id is still fine when served.
+    assert parse_scene(GYM_SCENE.format(id="CartPole-v1"), source="cp.toml", name="cp").env.id == "CartPole-v1"
+
+
+def test_a_module_id_is_not_refused_for_serving_when_not_served(monkeypatch):
+    monkeypatch.delenv(ROOT_ENV, raising=False)
+    with pytest.raises(SceneError) as caught:
+        parse_scene(GYM_SCENE.format(id="rlplay_no_such_module:Probe-v0"), source="probe.toml", name="probe")
+    assert "served" not in str(caught.value)
+
+
+# --- the command -----------------------------------------------------------------------------
+def test_serve_defaults_to_this_machine_only():
+    args = build_parser().parse_args(["serve"])
+    assert (args.host, args.port, args.root, args.scene) == ("127.0.0.1", 8000, ".", None)
+
+
+def test_serving_anywhere_but_this_machine_warns():
+    from rlplay.cli_serve import host_warning
+
+    assert host_warning("127.0.0.1", Path("/srv")) is None
+    assert host_warning("localhost", Path("/srv")) is None
+    assert host_warning("::1", Path("/srv")) is None
+    for host in ("0.0.0.0", "192.168.1.10", "::", "my-laptop.local"):
+        warning = host_warning(host, Path("/srv"))
+        assert warning and warning.startswith(f"warning: serving on {host}") and "running as you" in warning
+
+
+def test_serve_refuses_a_module_scene_and_a_missing_root(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(ROOT_ENV, "")  # `serve` sets it for its tabs: undone after the test
+    scene = tmp_path / "probe.toml"
+    scene.write_text(GYM_SCENE.format(id="os:Probe-v0"))
+    assert main(["serve", str(scene), "--root", str(tmp_path)]) == 2
+    assert "names a module to import (os); refused when served" in capsys.readouterr().err
+    assert main(["serve", "--root", str(tmp_path / "nowhere")]) == 2
+    assert "--root" in capsys.readouterr().err
+    assert Path(os.environ[ROOT_ENV]) == tmp_path.resolve()  # what the tabs would have been confined to
+
+
+# --- the app's dialogs, served ---------------------------------------------------------------
+def notes(app) -> list[str]:
+    return [n.message for n in app._notifications]
+
+
+async def _type(pilot, key: str, field: str, text: str) -> None:
+    await pilot.press(key)
+    pilot.app.screen.query_one(field).value = text
+    await pilot.press("enter")
+    await pilot.app.settle()
+
+
+@sync
+async def test_served_dialogs_refuse_paths_out_of_the_folder(served, tmp_path):
+    outside = tmp_path / "outside"
+    (served / "out").symlink_to(outside)
+    app = make_app("gridworld")
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.press("e")
+        await app.settle()
+        for typed, why in (("../outside/a.rlplay", "'..' is refused"), (str(outside / "a.rlplay"), "absolute paths"),
+                           ("out/a.rlplay", "symbolic link leads out")):
+            await _type(pilot, "s", "#path", typed)
+            assert not isinstance(app.screen, PathPrompt)
+            await wait_for(pilot, lambda: any(why in m for m in notes(app)))
+        assert list(outside.iterdir()) == []  # nothing was written outside
+
+        await _type(pilot, "s", "#path", "kept.rlplay")  # inside: saved there, wherever the process runs
+        await wait_for(pilot, lambda: (served / "kept.rlplay").is_file())
+
+        session = app.session
+        (outside / "a.rlplay").write_bytes((served / "kept.rlplay").read_bytes())
+        await _type(pilot, "l", "#path", "../outside/a.rlplay")
+        await wait_for(pilot, lambda: sum("'..' is refused" in m for m in notes(app)) == 2)
+        assert app.session is session  # nothing was loaded
+
+        await pilot.press("c")
+        assert isinstance(app.screen, ScenePicker)
+        app.screen.query_one("#scene-path").value = "out/world.toml"
+        app.screen.query_one("#scene-path").focus()
+        await pilot.press("enter")
+        await app.settle()
+        await wait_for(pilot, lambda: sum("symbolic link leads out" in m for m in notes(app)) == 2)
+        assert app.session is session
+
+        app.switch_scene("cliff")  # a bundled scene still opens
+        await wait_for_session(pilot, lambda s: s.scene.name == "cliff")
+
+
+@sync
+async def test_a_served_scene_file_naming_a_module_is_refused_in_the_app(served):
+    (served / "probe.toml").write_text(GYM_SCENE.format(id="os:Probe-v0"))
+    app = make_app("gridworld")
+    async with app.run_test(size=(120, 36)) as pilot:
+        session = app.session
+        app.switch_scene("probe.toml")
+        await wait_for(pilot, lambda: any("names a module to import" in m for m in notes(app)))
+        assert app.session is session
