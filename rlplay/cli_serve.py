@@ -10,9 +10,11 @@ the server ends every tab's process the same way.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import ipaddress
 import os
 import shlex
+import socket
 import sys
 from pathlib import Path
 from typing import Any
@@ -33,6 +35,9 @@ def serve(args: Any) -> int:
     root = Path(args.root).resolve()
     if not root.is_dir():
         raise RlplayError(f"--root {args.root}: no such folder")
+    if not 1 <= args.port <= 65535:
+        raise RlplayError(f"--port {args.port}: expected a port from 1 to 65535")
+    check_can_listen(args.host, args.port)  # before saying "serving on": the server says so before it binds
     os.environ[ROOT_ENV] = str(root)  # every tab's process inherits it; this one too, so the check below is the tabs' check
     ref = args.scene or "gridworld"
     load_scene(ref)  # a bad scene fails here, once, not in every tab
@@ -43,8 +48,26 @@ def serve(args: Any) -> int:
     warning = host_warning(args.host, root)
     if warning:
         print(warning, file=sys.stderr)
-    PlaygroundServer(command, host=args.host, port=args.port, root=root).serve()
+    try:
+        PlaygroundServer(command, host=args.host, port=args.port, root=root).serve()
+    except OSError as exc:  # taken between the check and now
+        raise RlplayError(f"--host {args.host} --port {args.port}: cannot listen there ({exc.strerror or exc})") from None
     return 0
+
+
+def check_can_listen(host: str, port: int) -> None:
+    """RlplayError unless ``host:port`` can be bound now (the port free, the address this machine's)."""
+    try:
+        addresses = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except OSError as exc:
+        raise RlplayError(f"--host {host}: not an address of this machine ({exc.strerror or exc})") from None
+    for family, kind, proto, _, address in addresses:
+        with socket.socket(family, kind, proto) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server binds
+            try:
+                probe.bind(address)
+            except OSError as exc:
+                raise RlplayError(f"--host {host} --port {port}: cannot listen there ({exc.strerror or exc})") from None
 
 
 def host_warning(host: str, root: Path) -> str | None:
@@ -80,7 +103,8 @@ class Tab(AppService):
             try:
                 await asyncio.wait_for(process.wait(), 1.0)
             except TimeoutError:
-                process.kill()
+                with contextlib.suppress(ProcessLookupError):  # it may end just now
+                    process.kill()
                 await process.wait()
 
 

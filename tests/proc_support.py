@@ -8,11 +8,21 @@ from pathlib import Path
 
 def children(pid: int) -> dict[int, str]:
     """pid -> start time of each live child of ``pid`` (from /proc, no psutil)."""
+    return _where(1, pid)
+
+
+def group(pgid: int) -> dict[int, str]:
+    """pid -> start time of each live process in process group ``pgid`` (a session a test started)."""
+    return _where(2, pgid)
+
+
+def _where(field: int, value: int) -> dict[int, str]:
+    """pid -> start time of each live process whose stat ``field`` (1: parent, 2: group) is ``value``."""
     out = {}
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             fields = stat(int(entry))
-            if fields and int(fields[1]) == pid:
+            if fields and int(fields[field]) == value:
                 out[int(entry)] = fields[19]
     return out
 
@@ -42,17 +52,6 @@ def workers(pid: int) -> dict[int, str]:
             continue
         if "spawn_main" in command:
             out[child] = start
-    return out
-
-
-def group(pgid: int) -> dict[int, str]:
-    """pid -> start time of each live process in process group ``pgid`` (a session a test started)."""
-    out = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            fields = stat(int(entry))
-            if fields and int(fields[2]) == pgid:
-                out[int(entry)] = fields[19]
     return out
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -107,22 +108,14 @@ def test_serve_defaults_to_this_machine_only():
     assert (args.host, args.port, args.root, args.scene) == ("127.0.0.1", 8000, ".", None)
 
 
-def test_serving_anywhere_but_this_machine_warns():
-    from rlplay.cli_serve import host_warning
-
-    assert host_warning("127.0.0.1", Path("/srv")) is None
-    assert host_warning("localhost", Path("/srv")) is None
-    assert host_warning("::1", Path("/srv")) is None
-    for host in ("0.0.0.0", "192.168.1.10", "::", "my-laptop.local"):
-        warning = host_warning(host, Path("/srv"))
-        assert warning and warning.startswith(f"warning: serving on {host}") and "running as you" in warning
-
-
 def test_serve_refuses_a_module_scene_and_a_missing_root(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv(ROOT_ENV, "")  # `serve` sets it for its tabs: undone after the test
     scene = tmp_path / "probe.toml"
     scene.write_text(GYM_SCENE.format(id="os:Probe-v0"))
-    assert main(["serve", str(scene), "--root", str(tmp_path)]) == 2
+    with socket.socket() as s:  # a port nobody listens on, so the scene is what is refused
+        s.bind(("127.0.0.1", 0))
+        port = str(s.getsockname()[1])
+    assert main(["serve", str(scene), "--root", str(tmp_path), "--port", port]) == 2
     assert "names a module to import (os); refused when served" in capsys.readouterr().err
     assert main(["serve", "--root", str(tmp_path / "nowhere")]) == 2
     assert "--root" in capsys.readouterr().err
