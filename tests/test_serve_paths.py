@@ -127,11 +127,15 @@ def notes(app) -> list[str]:
     return [n.message for n in app._notifications]
 
 
-async def _type(pilot, key: str, field: str, text: str) -> None:
+async def _type(pilot, key: str, field: str, text: str) -> list[str]:
+    """Open a dialog with ``key``, type ``text`` into ``field``, press enter; the notifications it brought."""
+    pilot.app.clear_notifications()  # they expire: count only this one's
     await pilot.press(key)
     pilot.app.screen.query_one(field).value = text
+    pilot.app.screen.query_one(field).focus()
     await pilot.press("enter")
     await pilot.app.settle()
+    return notes(pilot.app)
 
 
 @sync
@@ -144,9 +148,9 @@ async def test_served_dialogs_refuse_paths_out_of_the_folder(served, tmp_path):
         await app.settle()
         for typed, why in (("../outside/a.rlplay", "'..' is refused"), (str(outside / "a.rlplay"), "absolute paths"),
                            ("out/a.rlplay", "symbolic link leads out")):
-            await _type(pilot, "s", "#path", typed)
+            shown = await _type(pilot, "s", "#path", typed)
             assert not isinstance(app.screen, PathPrompt)
-            await wait_for(pilot, lambda: any(why in m for m in notes(app)))
+            assert len(shown) == 1 and why in shown[0], shown
         assert list(outside.iterdir()) == []  # nothing was written outside
 
         await _type(pilot, "s", "#path", "kept.rlplay")  # inside: saved there, wherever the process runs
@@ -154,18 +158,13 @@ async def test_served_dialogs_refuse_paths_out_of_the_folder(served, tmp_path):
 
         session = app.session
         (outside / "a.rlplay").write_bytes((served / "kept.rlplay").read_bytes())
-        await _type(pilot, "l", "#path", "../outside/a.rlplay")
-        await wait_for(pilot, lambda: sum("'..' is refused" in m for m in notes(app)) == 2)
-        assert app.session is session  # nothing was loaded
-
-        await pilot.press("c")
-        assert isinstance(app.screen, ScenePicker)
-        app.screen.query_one("#scene-path").value = "out/world.toml"
-        app.screen.query_one("#scene-path").focus()
-        await pilot.press("enter")
+        shown = await _type(pilot, "l", "#path", "../outside/a.rlplay")
+        assert len(shown) == 1 and "'..' is refused" in shown[0], shown
+        shown = await _type(pilot, "c", "#scene-path", "out/world.toml")
+        assert len(shown) == 1 and "symbolic link leads out" in shown[0], shown
+        assert not isinstance(app.screen, ScenePicker)
         await app.settle()
-        await wait_for(pilot, lambda: sum("symbolic link leads out" in m for m in notes(app)) == 2)
-        assert app.session is session
+        assert app.session is session  # nothing was loaded
 
         app.switch_scene("cliff")  # a bundled scene still opens
         await wait_for_session(pilot, lambda s: s.scene.name == "cliff")
