@@ -49,9 +49,10 @@ def test_confine_keeps_paths_inside_the_root(tmp_path):
 @pytest.mark.parametrize("typed, why", [
     ("../x.rlplay", "'..' is refused"),
     ("runs/../../x.rlplay", "'..' is refused"),
-    ("runs/..", "'..' is refused"),
     ("/etc/passwd", "absolute paths are refused"),
     ("", "expected a file name"),
+    (".", "the served folder itself"),
+    ("runs/..", "'..' is refused"),
 ])
 def test_confine_refuses_dot_dot_and_absolute_paths(tmp_path, typed, why):
     with pytest.raises(PathRefused, match=why):

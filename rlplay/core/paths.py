@@ -45,6 +45,8 @@ def confine(path: str | os.PathLike, root: str | os.PathLike) -> Path:
     full = (base / typed).resolve()
     if not full.is_relative_to(base):
         raise PathRefused(f"{text}: a symbolic link leads out of the served folder; expected a path inside it")
+    if full == base:  # a write to it would start beside it, outside
+        raise PathRefused(f"{text}: the served folder itself; expected a file name inside it")
     return full
 
 
