@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import asyncio
 import socket
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -56,3 +58,24 @@ def test_a_port_that_cannot_be_listened_on_is_one_line_and_status_2(tmp_path, ca
     assert capsys.readouterr().err == f"error: --host 127.0.0.1 --port {port}: cannot listen there (Address already in use)\n"
     assert main(["serve", "--root", str(tmp_path), "--port", "70000"]) == 2
     assert "expected a port from 1 to 65535" in capsys.readouterr().err
+
+
+def test_a_tab_process_ends_when_the_server_is_killed(tmp_path):
+    # A stand-in server (python) starts a tab's process the way `rlplay play` does when served,
+    # then dies by SIGKILL, which it cannot catch: the tab still gets SIGTERM from Linux.
+    tab = "from rlplay.cli import _end_with_server; import time; _end_with_server(); print(flush=True); time.sleep(30)"
+    server = ("import subprocess, sys; p = subprocess.Popen([sys.executable, '-c', sys.argv[1]], stdout=subprocess.PIPE);"
+              "p.stdout.readline(); print(p.pid, flush=True); import time; time.sleep(30)")
+    stand_in = subprocess.Popen([sys.executable, "-c", server, tab], stdout=subprocess.PIPE, text=True)
+    try:
+        pid = int(stand_in.stdout.readline())
+        assert stat(pid) is not None
+        stand_in.kill()
+        stand_in.wait()
+        deadline = time.monotonic() + 5
+        while stat(pid) is not None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert stat(pid) is None
+    finally:
+        stand_in.kill()
+        stand_in.wait()

@@ -303,7 +303,7 @@ def _gym(r: "_Reader", t: dict) -> GymSpec:
     r.keys("env.", t, ("kind", "id", "kwargs", "discretise"))
     env_id = r.get(t, "id", str, prefix="env.")
     refused = refuse_module_id(env_id)
-    if refused:  # before gymnasium sees the id: it would import the module
+    if refused:  # before gymnasium sees the id: making it would import the module
         r.fail("env.id", refused)
     import gymnasium
 
