@@ -1,4 +1,4 @@
-"""The ``rlplay`` command: the playground (default), and headless train / sweep / eval / scenes / check.
+"""The ``rlplay`` command: the playground (default), the editor, and headless train / sweep / eval / scenes / check.
 
 Heavy modules (the engine, rich, Textual, torch) are imported inside the commands, so
 ``rlplay --help`` stays instant.
@@ -89,6 +89,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, metavar="N", help="evaluation seed")
     ev.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
 
+    edit = sub.add_parser("edit", help="draw a grid world and play or save it", description=(
+        "The scene editor: a bundled scene (saved as a new file), a scene file, a new .toml file, "
+        "or with no argument a new small world."))
+    edit.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: a new world)")
+
     sub.add_parser("scenes", help="list the bundled scenes")
     check = sub.add_parser("check", help="validate scene files")
     check.add_argument("scenes", nargs="+", metavar="SCENE")
@@ -166,6 +171,16 @@ def cmd_play(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_edit(args: argparse.Namespace) -> int:
+    from rlplay.core.scene_edit import SceneDraft
+
+    draft = SceneDraft.open(args.scene)
+    from rlplay.tui.app import editor_app
+
+    editor_app(draft).run()
+    return 0
+
+
 def cmd_train(args: argparse.Namespace) -> int:
     from rlplay.cli_train import train
 
@@ -232,4 +247,4 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 2 if bad else 0
 
 
-COMMANDS = {"play": cmd_play, "train": cmd_train, "sweep": cmd_sweep, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
+COMMANDS = {"play": cmd_play, "edit": cmd_edit, "train": cmd_train, "sweep": cmd_sweep, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}

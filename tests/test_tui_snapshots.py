@@ -175,3 +175,29 @@ def test_windy_with_its_wind_and_the_learned_path(snap_compare):
         await keys(*["n"] * 14)(pilot)
 
     assert snap_compare(make_app("windy"), terminal_size=WIDE, run_before=run_before)
+
+
+# --- the scene editor ---------------------------------------------------------------------------
+def editor(ref: str | None):
+    from rlplay.core.scene_edit import SceneDraft
+    from rlplay.tui.app import editor_app
+
+    return editor_app(SceneDraft.open(ref), deterministic=True)
+
+
+def test_editor_on_the_maze_at_80x24(snap_compare):
+    # The largest bundled grid, cursor moved onto a wall: the map, its legend, the verdict, the panels.
+    assert snap_compare(editor("maze"), terminal_size=SMALL, run_before=keys("down", "right", "right"))
+
+
+def test_editor_marks_the_problem_in_place(snap_compare):
+    # A second start: both are marked red on the map and the check's message is under it.
+    assert snap_compare(editor("gridworld"), terminal_size=WIDE, run_before=keys("down", "down", "s"))
+
+
+def test_editor_a_cell_of_its_own(snap_compare):
+    # A new world; the goal worth 10 and sending back to the start gets a character of its own (g),
+    # a row and a column added, a hole painted.
+    moves = ("down", "down", "down", *["right"] * 6, "r", "1", "0", "enter", "o", "plus", "greater_than_sign",
+             "left", "h")
+    assert snap_compare(editor(None), terminal_size=WIDE, run_before=keys(*moves))

@@ -8,10 +8,14 @@ class RlplayError(Exception):
 
 
 class SceneError(RlplayError):
-    """A scene file that cannot be used: ``FILE: FIELD: what was expected``."""
+    """A scene file that cannot be used: ``FILE: FIELD: what was expected``.
 
-    def __init__(self, source: str, field: str | None, message: str) -> None:
-        self.source, self.field, self.message = source, field, message
+    ``cells``: the map cells (row, column from 0) the problem is about, for the editor to mark.
+    """
+
+    def __init__(self, source: str, field: str | None, message: str,
+                 cells: tuple[tuple[int, int], ...] = ()) -> None:
+        self.source, self.field, self.message, self.cells = source, field, message, cells
         where = f"{source}: {field}" if field else source
         super().__init__(f"{where}: {message}")
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from rlplay.core.errors import AgentFileError
+from rlplay.core.errors import AgentFileError, RlplayError
 
 FORMAT = "rlplay-agent"
 VERSION = 1
@@ -43,15 +43,16 @@ def write_agent_file(path: str, meta: dict[str, Any], state: dict[str, Any]) -> 
             blob = io.BytesIO()
             torch.save(torch_state, blob)
             zf.writestr("torch.pt", blob.getvalue())
-    _atomic_write(path, buf.getvalue())
+    write_atomic(path, buf.getvalue())
 
 
-def _atomic_write(path: str, data: bytes) -> None:
+def write_atomic(path: str, data: bytes, error: type[RlplayError] = AgentFileError) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename; ``error`` says why not."""
     folder = os.path.dirname(os.path.abspath(path))
     try:
         fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
     except OSError as exc:
-        raise AgentFileError(f"{path}: cannot write here ({exc.strerror})") from None
+        raise error(f"{path}: cannot write here ({exc.strerror})") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -65,7 +66,7 @@ def _atomic_write(path: str, data: bytes) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         if isinstance(exc, OSError):
-            raise AgentFileError(f"{path}: cannot write ({exc.strerror or exc})") from None
+            raise error(f"{path}: cannot write ({exc.strerror or exc})") from None
         raise
 
 

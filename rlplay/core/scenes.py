@@ -112,6 +112,11 @@ def bundled_names() -> list[str]:
     return first + [n for n in names if n not in first]
 
 
+def is_bundled(path: Path) -> bool:
+    """Whether ``path`` is one of the bundled scene files, which nothing ever overwrites."""
+    return path.resolve().parent == scenes_dir().resolve()
+
+
 def resolve(ref: str) -> Path:
     """A bundled scene name or a path to a ``.toml`` file."""
     path = Path(ref)
@@ -222,16 +227,18 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
     width = len(rows[0])
     for i, row in enumerate(rows, 1):
         if len(row) != width:
-            r.fail("env.map", f"row {i} has {len(row)} cells; expected {width} like row 1 (the map must be rectangular)")
+            r.fail("env.map", f"row {i} has {len(row)} cells; expected {width} like row 1 (the map must be rectangular)",
+                   tuple((i - 1, j) for j in range(len(row))))
         for j, ch in enumerate(row, 1):
             if ch not in legend:
-                r.fail("env.map", f"row {i}, column {j}: unknown cell {ch!r}; expected one of {' '.join(legend)} (or add it to env.legend)")
+                r.fail("env.map", f"row {i}, column {j}: unknown cell {ch!r}; expected one of {' '.join(legend)} (or add it to env.legend)",
+                       ((i - 1, j - 1),))
     starts = [(i, j) for i, row in enumerate(rows) for j, ch in enumerate(row) if legend[ch].kind == "start"]
     if not starts:
         r.fail("env.map", "no start cell; expected exactly one (S)")
     if len(starts) > 1:
         where = ", ".join(f"row {i + 1} column {j + 1}" for i, j in starts[:3])
-        r.fail("env.map", f"{len(starts)} start cells ({where}); expected exactly one")
+        r.fail("env.map", f"{len(starts)} start cells ({where}); expected exactly one", tuple(starts))
     moves = r.get(t, "moves", str, prefix="env.", default="four", choices=MOVES)
     slip = r.get(t, "slip", float, prefix="env.", default=0.0, low=0.0, high=1.0)
     if moves == "four":
@@ -254,7 +261,8 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
         r.fail("env.stochastic_wind", "needs env.wind, the strength of the wind in each column")
     if not _goal_reachable(spec, starts[0]):
         i, j = starts[0]
-        r.fail("env.map", f"no goal is reachable from the start (row {i + 1}, column {j + 1}); expected a path to a G cell")
+        r.fail("env.map", f"no goal is reachable from the start (row {i + 1}, column {j + 1}); expected a path to a G cell",
+               ((i, j),))
     return spec
 
 
@@ -345,8 +353,8 @@ class _Reader:
     def __init__(self, source: str, data: dict) -> None:
         self.source, self.data = source, data
 
-    def fail(self, where: str, message: str) -> None:
-        raise SceneError(self.source, where, message)
+    def fail(self, where: str, message: str, cells: tuple[tuple[int, int], ...] = ()) -> None:
+        raise SceneError(self.source, where, message, cells)
 
     def keys(self, prefix: str, table: dict, allowed: tuple[str, ...]) -> None:
         for key in table:

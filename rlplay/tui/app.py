@@ -9,7 +9,7 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
-from typing import Iterable
+from typing import TYPE_CHECKING, Iterable
 
 from textual.app import App, SystemCommand
 from textual.message import Message
@@ -25,6 +25,9 @@ from rlplay.tui.engine import Engine, Job
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, ScenePicker
 from rlplay.tui.screens.main import MainScreen
+
+if TYPE_CHECKING:
+    from rlplay.core.scene_edit import SceneDraft
 
 SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
 
@@ -47,6 +50,11 @@ class JobDone(Message):
         self.job = job
 
 
+def editor_app(draft: "SceneDraft", **kwargs) -> "RlplayApp":
+    """``rlplay edit``: the editor first, over a playground on the edited world (the default one until it is valid)."""
+    return RlplayApp(Session(draft.scene if draft.scene is not None else load_scene("gridworld")), edit=draft, **kwargs)
+
+
 class RlplayApp(App):
     """``RlplayApp(session).run()``. ``deterministic=True`` (tests) turns off the cursor blink."""
 
@@ -54,8 +62,9 @@ class RlplayApp(App):
     TITLE = "rlplay"
 
     def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 10.0,
-                 deterministic: bool = False, train: bool = False) -> None:
+                 deterministic: bool = False, train: bool = False, edit: "SceneDraft | None" = None) -> None:
         super().__init__()
+        self.draft = edit  # the world being edited; ``edit`` opens the editor on it first (``rlplay edit``)
         self.engine = Engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
                              on_session=lambda s, job: self.post_message(SessionChanged(s, job)),
                              on_done=lambda job: self.post_message(JobDone(job)))
@@ -79,6 +88,10 @@ class RlplayApp(App):
     def on_mount(self) -> None:
         self.run_worker(self._engine_loop, thread=True, name="engine", group="engine", exit_on_error=False)
         self._titles()
+        if self.draft is not None:
+            from rlplay.tui.screens.editor import EditorScreen
+
+            self.push_screen(EditorScreen(self.draft, standalone=True))
         if self._train_on_start:
             self.toggle_training()
 
@@ -159,6 +172,30 @@ class RlplayApp(App):
     def switch_scene(self, ref: str) -> None:
         self._replace(lambda s: Session(load_scene(ref)), f"Scene: {ref}", True)
 
+    def play_draft(self, draft: "SceneDraft") -> None:
+        """From the editor to the playground on the edited world (valid: the editor checked)."""
+        scene = draft.scene
+        assert scene is not None
+        self.draft = draft
+        while not isinstance(self.screen, MainScreen):
+            self.pop_screen()
+        self._replace(lambda s: Session(scene), f"Playing {scene.title}", False)
+
+    def edit_scene(self) -> None:
+        """Open the current grid world in the editor: the draft it came from, if it came from one."""
+        scene = self.session.scene
+        if not scene.is_grid:
+            self.notify("The editor edits grid worlds", timeout=3)
+            return
+        from rlplay.core.scene_edit import SceneDraft  # tomlkit: only when editing
+        from rlplay.tui.screens.editor import EditorScreen
+
+        draft = self.draft
+        if draft is None or draft.scene is None or draft.scene.text != scene.text:
+            draft = self.draft = SceneDraft.of_scene(scene)
+        self.pause()
+        self.push_screen(EditorScreen(draft))
+
     def _between_runs(self, call) -> None:
         """Run ``call`` on the session between two training runs: pause, call, carry on if it ran."""
         was = self.pause()
@@ -213,6 +250,9 @@ class RlplayApp(App):
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)
+        if hasattr(screen, "system_commands"):  # the editor has its own
+            yield from screen.system_commands()  # type: ignore[attr-defined]
+            return
         main = self.main
         if main is None:
             return
@@ -227,6 +267,7 @@ class RlplayApp(App):
                             self.toggle_keep_best)
         yield SystemCommand("Load agent", "Load a saved agent (l)", self.ask_load)
         yield SystemCommand("Change scene", "Pick a scene or open a scene file (c)", self.ask_scene)
+        yield SystemCommand("Edit world", "Open this grid world in the scene editor (w)", self.edit_scene)
         for name in bundled_names():
             yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", lambda n=name: self.switch_scene(n))
         for algo in self.algorithms_for(self.session.scene):

@@ -1,4 +1,4 @@
-"""What the main screen asks of the app: the engine, and what its keys do.
+"""What the screens ask of the app: the engine, and what its keys do.
 
 The screen depends on this, not on :mod:`rlplay.tui.app`, which imports the screen: no import
 cycle, and the screen's needs are written down in one place. ``RlplayApp`` has all of it
@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
+    from rlplay.core.scene_edit import SceneDraft
     from rlplay.core.scenes import Scene
     from rlplay.tui.engine import Engine
 
@@ -32,4 +33,6 @@ class AppControls(Protocol):
     def ask_load(self) -> None: ...
     def ask_scene(self) -> None: ...
     def show_help(self) -> None: ...
+    def edit_scene(self) -> None: ...
+    def play_draft(self, draft: "SceneDraft") -> None: ...
     async def action_quit(self) -> None: ...

@@ -29,9 +29,10 @@ HELP = (
 class HelpScreen(ModalScreen[None]):
     BINDINGS = [Binding("escape,question_mark,q", "dismiss", "close")]
 
-    def __init__(self, keys: Iterable[tuple[str, str]]) -> None:
+    def __init__(self, keys: Iterable[tuple[str, str]], text: str = HELP, title: str = "rlplay: keys") -> None:
         super().__init__()
         self.keys = list(keys)
+        self.text, self.title_text = text, title
 
     def compose(self) -> ComposeResult:
         table = Text()
@@ -42,9 +43,9 @@ class HelpScreen(ModalScreen[None]):
                 table.append(f"{description:<34}")
             table.append("\n")
         with Vertical(id="help-box", classes="dialog"):
-            yield Label("rlplay: keys", classes="dialog-title")
+            yield Label(self.title_text, classes="dialog-title")
             yield Static(table)
-            yield Static(HELP, id="help-text", markup=False)
+            yield Static(self.text, id="help-text", markup=False)
             yield Label("escape closes", classes="dialog-hint")
 
 

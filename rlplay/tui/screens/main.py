@@ -93,6 +93,7 @@ class MainScreen(Screen):
         _key("b", "keep_best", "keep best"),
         _key("l", "load", "load"),
         _key("c", "change_scene", "scene"),
+        _key("w", "edit_scene", "edit the world", show=False),
         _key("a", "choose_algorithm", "algorithm", show=False),
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
@@ -266,6 +267,10 @@ class MainScreen(Screen):
     def action_change_scene(self) -> None:
         self._acted()
         self.rl_app.ask_scene()
+
+    def action_edit_scene(self) -> None:
+        self._acted()
+        self.rl_app.edit_scene()
 
     def action_choose_algorithm(self) -> None:
         self._acted()

@@ -1,0 +1,201 @@
+"""The editor's map: a cursor to move with the arrows or the mouse, and cells to paint.
+
+It draws a :class:`~rlplay.core.scene_edit.SceneDraft` with the playground's glyphs and colours
+and edits it on keys and clicks; after every change it posts :class:`MapEditor.Edited`, after a
+move :class:`MapEditor.Moved`, and the screen redraws its panels.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.style import Style
+from rich.text import Text
+from textual import events
+from textual.binding import Binding
+from textual.message import Message
+from textual.widget import Widget
+
+from rlplay.core.errors import RlplayError
+from rlplay.core.scene_edit import KIND_CHARS, SceneDraft
+from rlplay.tui.widgets.grid_view import FIXED, GLYPHS, PLAIN, WALL
+
+CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell
+PROBLEM = Style(color="white", bgcolor="rgb(200,30,30)", bold=True)
+UNKNOWN = Style(color="white", bgcolor="rgb(120,0,120)", bold=True)
+START = Style(color="rgb(255,220,60)", bgcolor="rgb(45,45,60)", bold=True)
+
+
+def _paint(key: str, kind: str) -> Binding:
+    return Binding(key, f"paint('{kind}')", f"paint {kind}", show=False)
+
+
+class MapEditor(Widget, can_focus=True):
+    """The map of a draft; ``marks`` are the cells the current problem is about."""
+
+    DEFAULT_CSS = """
+    MapEditor { width: auto; height: auto; }
+    """
+
+    BINDINGS = [
+        Binding("up", "move(-1, 0)", "up", show=False),
+        Binding("down", "move(1, 0)", "down", show=False),
+        Binding("left", "move(0, -1)", "left", show=False),
+        Binding("right", "move(0, 1)", "right", show=False),
+        Binding("full_stop", "paint('floor')", "paint", key_display=". # S G H C"),
+        _paint("number_sign", "wall"), _paint("s,S", "start"), _paint("g,G", "goal"),
+        _paint("h,H", "hole"), _paint("c,C", "cliff"),
+        Binding("space,enter", "paint_brush", "paint again", show=False),
+        Binding("o", "on_enter", "what entering does", show=False),
+        Binding("plus,equals_sign", "resize('row', 1)", "add a row below", show=False),
+        Binding("minus", "resize('row', -1)", "remove the row", show=False),
+        Binding("greater_than_sign", "resize('column', 1)", "add a column right", show=False),
+        Binding("less_than_sign", "resize('column', -1)", "remove the column", show=False),
+        Binding("u,ctrl+z", "undo", "undo"),
+        Binding("y,ctrl+y", "redo", "redo", show=False),
+    ]
+
+    class Edited(Message):
+        """The draft changed."""
+
+    class Moved(Message):
+        """The cursor moved."""
+
+    def __init__(self, draft: SceneDraft, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.draft = draft
+        self.cursor = (0, 0)
+        self.brush = "wall"
+        self.marks: frozenset[tuple[int, int]] = frozenset()
+        self._stroke = False
+
+    # --- drawing ---------------------------------------------------------------------------
+    def _cell_width(self) -> int:
+        room = self.parent.size.width if self.parent is not None else 80
+        ncols = self.draft.shape[1]
+        return next((w for w in (3, 2) if ncols * w <= room), 1)
+
+    def get_content_width(self, container, viewport) -> int:
+        return self.draft.shape[1] * self._cell_width()
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return self.draft.shape[0]
+
+    def render(self) -> Text:
+        w = self._cell_width()
+        text = Text(no_wrap=True, overflow="crop")
+        for i, row in enumerate(self.draft.rows):
+            if i:
+                text.append("\n")
+            for j, char in enumerate(row):
+                glyph, style = self._glyph(char)
+                if (i, j) in self.marks:
+                    style = PROBLEM
+                if (i, j) == self.cursor and w == 3:
+                    text.append(f"[{glyph}]", style + Style(bold=True))
+                elif (i, j) == self.cursor:
+                    text.append(("·" if glyph == "█" else glyph).center(w), style + CURSOR)
+                else:
+                    text.append(glyph * w if char in self.draft.legend and self.draft.legend[char].kind == "wall"
+                                else glyph.center(w), style)
+        return text
+
+    def _glyph(self, char: str) -> tuple[str, Style]:
+        cell = self.draft.legend.get(char)
+        if cell is None:
+            return "?", UNKNOWN
+        if cell.kind == "wall":
+            return "█", WALL
+        # A cell of its own (its own reward or on_enter) shows its own character.
+        glyph = GLYPHS[cell.kind] if char in (KIND_CHARS[cell.kind], "F") else char
+        return glyph, FIXED.get(cell.kind, START if cell.kind == "start" else PLAIN)
+
+    def refresh_map(self) -> None:
+        """Redraw after the draft changed size or content."""
+        i, j = self.cursor
+        nrows, ncols = self.draft.shape
+        self.cursor = (min(i, nrows - 1), min(j, ncols - 1))
+        self.refresh(layout=True)
+
+    # --- editing ---------------------------------------------------------------------------
+    def _edit(self, change) -> None:
+        try:
+            change()
+        except RlplayError as exc:
+            self.notify(str(exc), title="Not done", severity="warning", timeout=4)
+            return
+        self.refresh_map()
+        self.post_message(self.Edited())
+
+    def action_move(self, di: int, dj: int) -> None:
+        nrows, ncols = self.draft.shape
+        i, j = self.cursor
+        self.cursor = (min(max(i + di, 0), nrows - 1), min(max(j + dj, 0), ncols - 1))
+        self.refresh()
+        self.post_message(self.Moved())
+
+    def action_paint(self, kind: str) -> None:
+        self.brush = kind
+        self._edit(lambda: self.draft.paint(*self.cursor, kind))
+
+    def action_paint_brush(self) -> None:
+        self.action_paint(self.brush)
+
+    def action_on_enter(self) -> None:
+        from rlplay.core.scenes import ON_ENTER
+
+        cell = self.draft.cell(*self.cursor)
+        after = ON_ENTER[(ON_ENTER.index(cell.on_enter) + 1) % len(ON_ENTER)] if cell is not None else "none"
+        self._edit(lambda: self.draft.set_cell(*self.cursor, on_enter=after))
+
+    def action_resize(self, what: str, change: int) -> None:
+        i, j = self.cursor
+        calls = {("row", 1): lambda: self.draft.insert_row(i), ("row", -1): lambda: self.draft.delete_row(i),
+                 ("column", 1): lambda: self.draft.insert_column(j), ("column", -1): lambda: self.draft.delete_column(j)}
+        self._edit(calls[what, change])
+
+    def action_undo(self) -> None:
+        self._edit(lambda: self.draft.undo() or self.notify("nothing to undo", timeout=2))
+
+    def action_redo(self) -> None:
+        self._edit(lambda: self.draft.redo() or self.notify("nothing to redo", timeout=2))
+
+    # --- the mouse: click to paint with the brush, drag to paint on -------------------------
+    def _cell_at(self, event: events.MouseEvent) -> tuple[int, int] | None:
+        offset = event.get_content_offset(self)
+        if offset is None:
+            return None
+        i, j = offset.y, offset.x // self._cell_width()
+        nrows, ncols = self.draft.shape
+        return (i, j) if 0 <= i < nrows and 0 <= j < ncols else None
+
+    def on_mouse_down(self, event: events.MouseDown) -> None:
+        cell = self._cell_at(event)
+        if cell is None:
+            return
+        self.focus()
+        self.capture_mouse()
+        self._stroke = True
+        self.draft.begin()  # one stroke, one undo
+        self.cursor = cell
+        self.action_paint_brush()
+        self.post_message(self.Moved())
+
+    def on_mouse_move(self, event: events.MouseMove) -> None:
+        cell = self._cell_at(event) if self._stroke else None
+        if cell is not None and cell != self.cursor:
+            self.cursor = cell
+            self.action_paint_brush()
+            self.post_message(self.Moved())
+
+    def on_mouse_up(self, event: events.MouseUp) -> None:
+        self._end_stroke()
+
+    def on_blur(self) -> None:
+        self._end_stroke()
+
+    def _end_stroke(self) -> None:
+        if self._stroke:
+            self._stroke = False
+            self.release_mouse()
+            self.draft.end()
