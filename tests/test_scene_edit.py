@@ -116,6 +116,17 @@ def test_a_cell_of_its_own_gets_a_character_and_loses_it():
         draft.set_cell(0, 3, reward="lots")
 
 
+def test_an_unchanged_description_keeps_its_line_breaks():
+    draft = SceneDraft.open("gridworld")
+    before = draft.text()
+    draft.set_field("description", " ".join(draft.value("description").split()))
+    assert draft.text() == before and not draft.can_undo
+    draft.set_field("description", "Short now.")
+    assert 'description = """\nShort now.\n"""' in draft.text() and draft.scene.description == "Short now."
+    draft.set_cell(0, 1, reward="-3")
+    assert 'f = { type = "floor", reward = -3.0 }' in draft.text()  # styled as the file's H entry
+
+
 def test_painting_uses_the_scenes_own_characters():
     draft = SceneDraft.open("frozenlake")
     draft.paint(0, 1, "hole")

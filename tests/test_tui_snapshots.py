@@ -201,3 +201,7 @@ def test_editor_a_cell_of_its_own(snap_compare):
     moves = ("down", "down", "down", *["right"] * 6, "r", "1", "0", "enter", "o", "plus", "greater_than_sign",
              "left", "h")
     assert snap_compare(editor(None), terminal_size=WIDE, run_before=keys(*moves))
+
+
+def test_editor_help_at_80x24(snap_compare):
+    assert snap_compare(editor(None), terminal_size=SMALL, run_before=keys("question_mark"))

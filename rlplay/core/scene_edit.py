@@ -25,7 +25,7 @@ from tomlkit.items import String, StringType
 from rlplay.core.errors import RlplayError, SceneError
 from rlplay.core.persist import write_atomic
 from rlplay.core.scenes import (CELL_TYPES, DEFAULT_LEGEND, ON_ENTER, CellType, Scene, bundled_names, is_bundled,
-                                parse_scene, resolve)
+                                parse_scene, read_text, resolve)
 
 # The character each cell type is painted with, and the one tried first for a cell of its own.
 KIND_CHARS = {"floor": ".", "wall": "#", "start": "S", "goal": "G", "hole": "H", "cliff": "C"}
@@ -104,10 +104,7 @@ class SceneDraft:
         if ref.endswith(".toml") and not Path(ref).exists():
             return cls(NEW_WORLD, name=Path(ref).stem, path=Path(ref))
         path = resolve(ref)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise SceneError(str(path), None, f"cannot read the file ({exc.__class__.__name__})") from None
+        text = read_text(path)
         bundled = is_bundled(path)
         return cls(text, name=path.stem, path=None if bundled else path, bundled=bundled)
 
@@ -222,6 +219,8 @@ class SceneDraft:
         """
         keys, kind, default = FIELDS[field]
         text = text.strip()
+        if kind is str and " ".join(text.split()) == " ".join(str(self.value(field)).split()):
+            return  # as it was: keep the file's own line breaks
         table: Any = self.doc
         for key in keys[:-1]:
             table = table[key]
@@ -301,14 +300,14 @@ class SceneDraft:
             table = tomlkit.table()
             table.add(tomlkit.nl())
             env["legend"] = table
-        entry = tomlkit.inline_table()
-        entry["type"] = cell.kind
         base = base_cell(cell.kind)
+        parts = [f'type = "{cell.kind}"']
         if cell.reward != base.reward:
-            entry["reward"] = cell.reward
+            parts.append(f"reward = {tomlkit.item(cell.reward).as_string()}")
         if cell.on_enter != base.on_enter:
-            entry["on_enter"] = cell.on_enter
-        env["legend"][char] = entry
+            parts.append(f'on_enter = "{cell.on_enter}"')
+        # Written as the bundled scenes write their legends: { type = "hole", reward = -10 }
+        env["legend"][char] = tomlkit.parse(f"entry = {{ {', '.join(parts)} }}")["entry"]
 
     def _put(self, i: int, j: int, char: str) -> None:
         rows = list(self.rows)

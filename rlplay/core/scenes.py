@@ -130,12 +130,16 @@ def resolve(ref: str) -> Path:
     return bundled
 
 
-def load_scene(ref: str) -> Scene:
-    path = resolve(ref)
+def read_text(path: Path) -> str:
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(str(path), None, f"cannot read the file ({exc.__class__.__name__})") from None
+
+
+def load_scene(ref: str) -> Scene:
+    path = resolve(ref)
+    text = read_text(path)
     source = ref if path.parent == scenes_dir() else str(path)
     return parse_scene(text, source=source, name=path.stem)
 

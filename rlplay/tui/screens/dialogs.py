@@ -37,10 +37,11 @@ class HelpScreen(ModalScreen[None]):
     def compose(self) -> ComposeResult:
         table = Text()
         half = (len(self.keys) + 1) // 2
+        width = max(len(description) for _, description in self.keys) + 2  # two columns as narrow as they can be
         for left, right in zip(self.keys[:half], self.keys[half:] + [("", "")]):
             for key, description in (left, right):
                 table.append(f"{key:>8}  ", "bold")
-                table.append(f"{description:<34}")
+                table.append(f"{description:<{width}}")
             table.append("\n")
         with Vertical(id="help-box", classes="dialog"):
             yield Label(self.title_text, classes="dialog-title")

@@ -31,11 +31,9 @@ CHECK_FIELDS = {"title": "title", "description": "description", "env.step_reward
                 "env.slip": "slip", "max_steps": "max_steps"}
 ENTERING = {"end": "ends the episode", "restart": "back to S", "none": "carries on"}
 HELP = (
-    "Move with the arrows or the mouse; type a cell's character to paint it (. floor, # wall, S start, "
-    "G goal, H hole, C cliff) and space to paint the same again; click or drag to paint. r sets the "
-    "cell's reward (empty: its type's default) and o what entering it does. Tab reaches the scene's "
-    "settings: type, then enter. Under the map is what `rlplay check` says about the world: it must "
-    "be valid to play (p) or save (ctrl+s). Saving never overwrites a bundled scene."
+    "Under the map is what `rlplay check` says about the world: it must be valid to play or save. "
+    "A cell's reward, when empty, is its type's default. In a setting, type then press enter; escape "
+    "leaves it. Saving never overwrites a bundled scene: it offers a new file."
 )
 
 
@@ -242,12 +240,11 @@ class EditorScreen(Screen):
         self.show_draft()
 
     def action_help(self) -> None:
-        names = {"question_mark": "?", "full_stop": ". # S G H C", "number_sign": "#", "ctrl+s": "ctrl+s"}
-        keys = [("arrows", "move; or click, drag"), (". # S G H C", "paint floor wall start goal hole cliff"),
-                ("space", "paint the same again"), ("r", "the cell's reward"), ("o", "what entering the cell does"),
-                ("+ -", "add a row below, remove the row"), ("> <", "add a column right, remove the column"),
-                ("u y", "undo, redo"), ("tab", "the scene's settings"), ("p", "play it"),
-                (names["ctrl+s"], "save it as TOML"), ("q", "back" if not self.standalone else "quit")]
+        keys = [("arrows", "move (or the mouse)"), (".#SGHC", "paint a cell"), ("space", "paint the same again"),
+                ("click", "paint; drag for more"), ("r", "the cell's reward"), ("o", "what entering does"),
+                ("+ -", "add, remove a row"), ("> <", "add, remove a column"), ("u y", "undo, redo"),
+                ("tab", "the scene's settings"), ("p", "play it"), ("ctrl+s", "save it as TOML"),
+                ("q", "quit" if self.standalone else "back to the playground")]
         self.app.push_screen(HelpScreen(keys, text=HELP, title="rlplay edit: keys"))
 
     def system_commands(self):
