@@ -109,6 +109,7 @@ class EditorScreen(Screen):
         nrows, ncols = draft.shape
         name = draft.path.name if draft.path is not None else f"{draft.name} (not saved)"
         self.title = f"rlplay edit · {name}"
+        self.sub_title = "grid world editor"
         self.query_one("#ed-world").border_title = f"{_show(draft.value('title')) or 'Map'} · {nrows}×{ncols}"
         marks = set(problem.cells) if problem is not None else set()
         if problem is not None and (problem.field or "").startswith("env.legend."):
