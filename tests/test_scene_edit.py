@@ -220,3 +220,27 @@ def test_what_cannot_be_edited_says_why(tmp_path):
         SceneDraft.open(str(bad))
     with pytest.raises(RlplayError, match="unknown scene"):
         SceneDraft.open("no-such-scene")
+
+
+def test_wind_moves_and_random_wind(tmp_path):
+    draft = SceneDraft.open("windy")
+    draft.nudge_wind(0, 1)
+    draft.nudge_wind(6, -1)
+    draft.set_field("moves", "king+stay")
+    draft.set_field("stochastic_wind", "true")
+    assert draft.problem is None
+    env = draft.scene.env
+    assert env.wind == (1, 0, 0, 1, 1, 1, 1, 2, 1, 0) and env.moves == "king+stay" and env.stochastic_wind
+    draft.set_field("moves", "rook")
+    assert check_message(tmp_path, draft.text()) == f"{draft.problem.field}: {draft.problem.message}"
+    assert draft.problem.field == "env.moves"
+    draft.undo()
+    with pytest.raises(RlplayError, match="expected true or false"):
+        draft.set_field("stochastic_wind", "maybe")
+    with pytest.raises(RlplayError, match="whole numbers, one per column"):
+        draft.set_field("wind", "1 2 x")
+    calm = SceneDraft.open(None)
+    calm.nudge_wind(3, 1)
+    assert calm.scene.env.wind == (0, 0, 0, 1, 0, 0, 0)
+    calm.nudge_wind(3, -1)  # calm again: no wind key at all
+    assert calm.text() == NEW_WORLD

@@ -205,3 +205,8 @@ def test_editor_a_cell_of_its_own(snap_compare):
 
 def test_editor_help_at_80x24(snap_compare):
     assert snap_compare(editor(None), terminal_size=SMALL, run_before=keys("question_mark"))
+
+
+def test_editor_on_windy_with_more_wind(snap_compare):
+    # Example 6.5's wind drawn under the columns, one more in the cursor's column; moves and random wind fields.
+    assert snap_compare(editor("windy"), terminal_size=SMALL, run_before=keys("right", "right", "right_square_bracket"))

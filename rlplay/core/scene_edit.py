@@ -40,7 +40,11 @@ FIELDS: dict[str, tuple[tuple[str, ...], type, Any]] = {
     "step_reward": (("env", "step_reward"), float, 0.0),
     "slip": (("env", "slip"), float, 0.0),
     "max_steps": (("max_steps",), int, None),
+    "moves": (("env", "moves"), str, "four"),
+    "stochastic_wind": (("env", "stochastic_wind"), bool, False),
+    "wind": (("env", "wind"), list, None),
 }
+TRUE, FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
 
 NEW_WORLD = '''# Made with `rlplay edit`. Paint cells with . # S G H C; see README.md, "Scenes".
 title = "New world"
@@ -236,6 +240,15 @@ class SceneDraft:
             self.end()
 
     def _typed(self, field: str, kind: type, text: str) -> Any:
+        if kind is bool:
+            if text.lower() not in TRUE + FALSE:
+                raise RlplayError(f"{field}: expected true or false, got {text!r}")
+            return text.lower() in TRUE
+        if kind is list:  # one whole number per column: "0 0 1 2" or "0, 0, 1, 2"
+            try:
+                return [int(word) for word in text.replace(",", " ").split()]
+            except ValueError:
+                raise RlplayError(f"{field}: expected whole numbers, one per column, got {text!r}") from None
         if kind is str:
             old = self.doc.get(field)
             if field == "description" and isinstance(old, String) and old.type == StringType.MLB:
@@ -248,6 +261,15 @@ class SceneDraft:
             expected = "a number" if kind is float else "a whole number"
             raise RlplayError(f"{field}: expected {expected}, got {text!r}") from None
         return number
+
+    def nudge_wind(self, j: int, change: int) -> None:
+        """The wind in column ``j`` one stronger or weaker (a calm map gains a wind list)."""
+        ncols = self.shape[1]
+        wind = list(self.value("wind") or [0] * ncols)
+        if len(wind) != ncols:
+            raise RlplayError(f"env.wind has {len(wind)} numbers for {ncols} columns; type it in the wind field")
+        wind[j] = max(wind[j] + change, 0)
+        self.set_field("wind", " ".join(map(str, wind)) if any(wind) else "")
 
     def paint(self, i: int, j: int, kind: str) -> None:
         """Make cell (i, j) a cell of ``kind``, with the character the scene uses for that kind."""

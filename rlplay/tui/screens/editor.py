@@ -25,10 +25,11 @@ from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt
 from rlplay.tui.widgets.map_editor import MapEditor
 
 LABELS = {"title": "title", "description": "about", "step_reward": "step reward", "slip": "slip",
-          "max_steps": "step limit"}
+          "max_steps": "step limit", "moves": "moves", "stochastic_wind": "random wind", "wind": "wind"}
 # The check's field names, and the editor's field each one is about.
 CHECK_FIELDS = {"title": "title", "description": "description", "env.step_reward": "step_reward",
-                "env.slip": "slip", "max_steps": "max_steps"}
+                "env.slip": "slip", "max_steps": "max_steps", "env.moves": "moves",
+                "env.stochastic_wind": "stochastic_wind", "env.wind": "wind"}
 ENTERING = {"end": "ends the episode", "restart": "back to S", "none": "carries on"}
 HELP = (
     "Under the map is what `rlplay check` says about the world: it must be valid to play or save. "
@@ -40,6 +41,10 @@ HELP = (
 def _show(value: Any) -> str:
     if value is None:
         return ""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, list):
+        return " ".join(map(str, value))
     if isinstance(value, float):
         return f"{value:.6g}"
     return " ".join(str(value).split())
@@ -243,7 +248,8 @@ class EditorScreen(Screen):
     def action_help(self) -> None:
         keys = [("arrows", "move (or the mouse)"), (".#SGHC", "paint a cell"), ("space", "paint the same again"),
                 ("click", "paint; drag for more"), ("r", "the cell's reward"), ("o", "what entering does"),
-                ("+ -", "add, remove a row"), ("> <", "add, remove a column"), ("u y", "undo, redo"),
+                ("+ -", "add, remove a row"), ("> <", "add, remove a column"), ("] [", "more, less wind here"),
+                ("u y", "undo, redo"),
                 ("tab", "the scene's settings"), ("p", "play it"), ("ctrl+s", "save it as TOML"),
                 ("q", "quit" if self.standalone else "back to the playground")]
         self.app.push_screen(HelpScreen(keys, text=HELP, title="rlplay edit: keys"))

@@ -51,6 +51,8 @@ class MapEditor(Widget, can_focus=True):
         Binding("minus", "resize('row', -1)", "remove the row", show=False),
         Binding("greater_than_sign", "resize('column', 1)", "add a column right", show=False),
         Binding("less_than_sign", "resize('column', -1)", "remove the column", show=False),
+        Binding("right_square_bracket", "wind(1)", "more wind in this column", show=False),
+        Binding("left_square_bracket", "wind(-1)", "less wind in this column", show=False),
         Binding("u,ctrl+z", "undo", "undo"),
         Binding("y,ctrl+y", "redo", "redo", show=False),
     ]
@@ -79,7 +81,13 @@ class MapEditor(Widget, can_focus=True):
         return self.draft.shape[1] * self._cell_width()
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return self.draft.shape[0]
+        return self.draft.shape[0] + bool(self._wind())
+
+    def _wind(self) -> list[int]:
+        """The wind under each column, if the map has one (of the right length to draw)."""
+        wind = self.draft.value("wind")
+        ok = isinstance(wind, list) and len(wind) == self.draft.shape[1] and all(isinstance(w, int) for w in wind)
+        return wind if ok else []
 
     def render(self) -> Text:
         w = self._cell_width()
@@ -98,6 +106,12 @@ class MapEditor(Widget, can_focus=True):
                 else:
                     text.append(glyph * w if char in self.draft.legend and self.draft.legend[char].kind == "wall"
                                 else glyph.center(w), style)
+        wind = self._wind()
+        if wind:  # as the playground draws it: the upward push under each column
+            text.append("\n")
+            for j, strength in enumerate(wind):
+                mark = (str(strength) if strength else "·").center(w)[:w]
+                text.append(mark, "bold" if j == self.cursor[1] else "dim")
         return text
 
     def _glyph(self, char: str) -> tuple[str, Style]:
@@ -153,6 +167,9 @@ class MapEditor(Widget, can_focus=True):
         calls = {("row", 1): lambda: self.draft.insert_row(i), ("row", -1): lambda: self.draft.delete_row(i),
                  ("column", 1): lambda: self.draft.insert_column(j), ("column", -1): lambda: self.draft.delete_column(j)}
         self._edit(calls[what, change])
+
+    def action_wind(self, change: int) -> None:
+        self._edit(lambda: self.draft.nudge_wind(self.cursor[1], change))
 
     def action_undo(self) -> None:
         self._edit(lambda: self.draft.undo() or self.notify("nothing to undo", timeout=2))
