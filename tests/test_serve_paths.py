@@ -180,3 +180,12 @@ async def test_a_served_scene_file_naming_a_module_is_refused_in_the_app(served)
         app.switch_scene("probe.toml")
         await wait_for(pilot, lambda: any("names a module to import" in m for m in notes(app)))
         assert app.session is session
+
+
+@pytest.mark.parametrize("typed", ["../out.toml", "/tmp/out.toml"])
+def test_the_editor_saves_only_inside_the_served_folder(served, typed):
+    from rlplay.core.scene_edit import save_target
+
+    with pytest.raises(PathRefused):
+        save_target(typed)
+    assert save_target("mine") == served.resolve() / "mine.toml"

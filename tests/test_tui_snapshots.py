@@ -243,3 +243,38 @@ def test_dyna_q_model_cells_and_planning_updates(snap_compare):
 def test_blackjack_monte_carlo_episode_update(snap_compare):
     # The state by its parts, stick/hit, and the update made at the episode's end with its returns.
     assert snap_compare(make_app(BLACKJACK), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
+
+
+# --- the scene editor ---------------------------------------------------------------------------
+def editor(ref: str | None):
+    from rlplay.core.scene_edit import SceneDraft
+    from rlplay.tui.app import editor_app
+
+    return editor_app(SceneDraft.open(ref), deterministic=True)
+
+
+def test_editor_on_the_maze_at_80x24(snap_compare):
+    # The largest bundled grid, cursor moved onto a wall: the map, its legend, the verdict, the panels.
+    assert snap_compare(editor("maze"), terminal_size=SMALL, run_before=keys("down", "right", "right"))
+
+
+def test_editor_marks_the_problem_in_place(snap_compare):
+    # A second start: both are marked red on the map and the check's message is under it.
+    assert snap_compare(editor("gridworld"), terminal_size=WIDE, run_before=keys("down", "down", "s"))
+
+
+def test_editor_a_cell_of_its_own(snap_compare):
+    # A new world; the goal worth 10 and sending back to the start gets a character of its own (g),
+    # a row and a column added, a hole painted.
+    moves = ("down", "down", "down", *["right"] * 6, "r", "1", "0", "enter", "o", "plus", "greater_than_sign",
+             "left", "h")
+    assert snap_compare(editor(None), terminal_size=WIDE, run_before=keys(*moves))
+
+
+def test_editor_help_at_80x24(snap_compare):
+    assert snap_compare(editor(None), terminal_size=SMALL, run_before=keys("question_mark"))
+
+
+def test_editor_on_windy_with_more_wind(snap_compare):
+    # Example 6.5's wind drawn under the columns, one more in the cursor's column; moves and random wind fields.
+    assert snap_compare(editor("windy"), terminal_size=SMALL, run_before=keys("right", "right", "right_square_bracket"))
