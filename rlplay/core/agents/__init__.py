@@ -34,6 +34,7 @@ DEEP_ALGORITHMS: dict[str, str] = {
     "dqn": "rlplay.core.agents.dqn:DQN",
     "reinforce": "rlplay.core.agents.reinforce:Reinforce",
     "actor-critic": "rlplay.core.agents.actor_critic:ActorCritic",
+    "ppo": "rlplay.core.agents.ppo:PPO",
 }
 
 
