@@ -54,7 +54,7 @@ def test_one_update_by_hand():
     assert stats["loss"] == pytest.approx(-adv.mean() + 0.5 * (adv ** 2).mean(), rel=1e-5)
     assert stats["clip_fraction"] == 0.0
     assert stats["approx_kl"] > 0.0  # the step moved the policy
-    assert (stats["epochs"], stats["minibatches"], stats["samples"]) == (1, 1, 3)
+    assert (agent.minibatches, agent.minibatch_rows) == (1, 3)
     assert agent.rollout == []
 
 
@@ -64,10 +64,11 @@ def test_epochs_and_minibatches_per_rollout_and_the_inspector_note():
     assert [u.kind for u in updates] == ["stored"] * 39 + ["batch"]
     assert updates[0].note == "1 of 40 rollout steps gathered"
     stats = session.agent.last_stats
-    assert (stats["epochs"], stats["minibatches"], stats["samples"]) == (3, 3, 40)  # 16 + 16 + 8
     note = updates[-1].note
-    for words in ("3 epochs × 3 minibatches over 40 steps", "policy loss", "value loss", "entropy", "approx KL", "clip fraction"):
+    assert note.startswith("update 1: 3 epochs × 3 minibatches of 16\n")  # 16 + 16 + 8 = 40
+    for words in ("policy loss", "value loss", "entropy", "KL ≈", "clipped"):
         assert words in note
+    assert all(len(line) <= 40 for line in note.splitlines())  # fits the inspector
     assert updates[-1].loss == pytest.approx(stats["loss"])
     assert 0.0 <= stats["clip_fraction"] <= 1.0 and stats["approx_kl"] >= 0.0
 

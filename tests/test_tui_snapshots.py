@@ -107,6 +107,14 @@ def test_cartpole_dqn(snap_compare):
     assert snap_compare(make_app(CARTPOLE, algo="dqn"), terminal_size=WIDE, run_before=keys("e", "n", "n", "n"))
 
 
+@pytest.mark.skipif("ppo" not in agents.ALGORITHMS, reason="the deep agents are not in this build")
+def test_cartpole_ppo_update_in_the_inspector(snap_compare):
+    # PPO with an 8-step rollout: the eighth hand step ends it, and the inspector shows the update
+    # (epochs × minibatches, policy and value loss, entropy, approx KL, clip fraction).
+    app = make_app(CARTPOLE, algo="ppo", params={"n_steps": 8, "minibatch_size": 4})
+    assert snap_compare(app, terminal_size=WIDE, run_before=keys(*["n"] * 8))
+
+
 def test_help_screen(snap_compare):
     assert snap_compare(make_app("gridworld"), terminal_size=WIDE, run_before=keys("question_mark"))
 

@@ -56,6 +56,7 @@ class PPO(PolicyAgent):
         super().__init__(world, config, seed, with_value=True)
         self.rollout: list[tuple[Any, int, float, Any, bool, bool]] = []  # (s, a, r, s', terminated, done)
         self.updates = 0
+        self.minibatches = self.minibatch_rows = 0  # the last update's, for the inspector
 
     def learn(self, t: Transition) -> Update:
         self.steps += 1
@@ -64,11 +65,12 @@ class PPO(PolicyAgent):
         if len(self.rollout) < self.config.n_steps:
             return Update("stored", note=f"{len(self.rollout)} of {self.config.n_steps} rollout steps gathered")
         loss = self._update()
-        s = self.last_stats
-        return Update("batch", loss=loss, note=(
-            f"PPO update {self.updates}: {s['epochs']} epochs × {s['minibatches']} minibatches over {s['samples']} steps\n"
-            f"policy loss {s['policy_loss']:.4g}  value loss {s['value_loss']:.4g}  entropy {s['entropy']:.3f}\n"
-            f"approx KL {s['approx_kl']:.4f}  clip fraction {s['clip_fraction']:.3f}"))
+        s, epochs, batches = self.last_stats, self.config.n_epochs, self.minibatches
+        return Update("batch", loss=loss, note=(  # short lines: the inspector is narrow
+            f"update {self.updates}: {epochs} epoch{'s' * (epochs != 1)} × {batches} minibatch{'es' * (batches != 1)}"
+            f" of {self.minibatch_rows}\n"
+            f"policy loss {s['policy_loss']:.3g}  value loss {s['value_loss']:.3g}\n"
+            f"entropy {s['entropy']:.3f}  KL ≈ {s['approx_kl']:.2g}  clipped {s['clip_fraction']:.0%}"))
 
     def _update(self) -> float:
         import torch
@@ -118,9 +120,11 @@ class PPO(PolicyAgent):
             approx_kl = float(((log_ratio.exp() - 1.0) - log_ratio).mean())
         self.updates += 1
         mean = sums / steps
+        self.minibatches, self.minibatch_rows = -(-n // size), size
+        # Means over the update's gradient steps; clip_fraction: the share of ratios outside [1 − ε, 1 + ε].
         self.last_stats = {"loss": float(mean[0]), "policy_loss": float(mean[1]), "value_loss": float(mean[2]),
                            "entropy": float(mean[3]), "approx_kl": approx_kl, "clip_fraction": clipped / (cfg.n_epochs * n),
-                           "epochs": cfg.n_epochs, "minibatches": -(-n // size), "samples": n, "updates": self.updates}
+                           "updates": self.updates}
         return float(mean[0])
 
     def extra_state(self) -> dict[str, Any]:
