@@ -1,4 +1,4 @@
-"""Do the deep presets solve on any seed, how fast, and how does rlplay's DQN compare with RL Zoo's?
+"""Do the deep presets solve on any seed, how fast, and how do rlplay's DQN and PPO compare with RL Zoo's?
 
 Two protocols, both run here, side by side, on the same seeds and machine:
 
@@ -8,13 +8,15 @@ Two protocols, both run here, side by side, on the same seeds and machine:
   evaluation time), the eval mean, and whether it is >= the scene's level (CartPole 475,
   Acrobot -100).
 * ``zoo``: the issue's reference protocol: greedy evaluation every 2,500 env steps (10 episodes,
-  not counted as training time), a 50,000-step budget, the first evaluation with mean >= 475.
-  Run on Stable-Baselines3 DQN with RL Zoo's tuned CartPole-v1 settings and on rlplay's
-  ``cartpole`` preset. Skipped, with a message, when stable-baselines3 is not installed (it is
-  not a dependency of rlplay: ``pip install stable-baselines3==2.9.*``).
+  not counted as training time), the Zoo's budget (DQN 50,000 steps, PPO 100,000), the first
+  evaluation with mean >= 475. Run on Stable-Baselines3 with RL Zoo's tuned CartPole-v1 settings
+  and on the rlplay preset of the same algorithm (DQN: ``cartpole``, PPO: ``cartpole-ppo``), for
+  each of those two presets in ``--presets``. Skipped, with a message, when stable-baselines3 is
+  not installed (it is not a dependency of rlplay: ``pip install stable-baselines3==2.9.*``).
 
     python benchmarks/cartpole_solve.py --seeds 3 4 5 6 7                   # every deep preset + zoo
     python benchmarks/cartpole_solve.py --presets cartpole --random-seeds 20 --workers 2
+    python benchmarks/cartpole_solve.py --presets cartpole-ppo --random-seeds 20
 """
 
 from __future__ import annotations
@@ -28,12 +30,17 @@ import sys
 import tempfile
 import time
 
-PRESETS = ("cartpole", "cartpole-reinforce", "cartpole-a2c", "cartpole-tutorial", "acrobot")
-ZOO_EVERY, ZOO_EPISODES, ZOO_BUDGET, SOLVED = 2500, 10, 50_000, 475.0
+PRESETS = ("cartpole", "cartpole-reinforce", "cartpole-a2c", "cartpole-ppo", "cartpole-tutorial", "acrobot")
+ZOO_EVERY, ZOO_EPISODES, SOLVED = 2500, 10, 475.0
 # RL Zoo's hyperparams/dqn.yml, CartPole-v1.
 ZOO_DQN = dict(learning_rate=2.3e-3, batch_size=64, buffer_size=100_000, learning_starts=1000, gamma=0.99,
                target_update_interval=10, train_freq=256, gradient_steps=128, exploration_fraction=0.16,
                exploration_final_eps=0.04, policy_kwargs=dict(net_arch=[256, 256]))
+# RL Zoo's hyperparams/ppo.yml, CartPole-v1 (n_envs 8; lin_X: falls linearly from X to 0 over the budget).
+ZOO_PPO = dict(n_steps=32, batch_size=256, gae_lambda=0.8, gamma=0.98, n_epochs=20, ent_coef=0.0,
+               learning_rate=lambda remaining: remaining * 1e-3, clip_range=lambda remaining: remaining * 0.2)
+# preset: (the Zoo algorithm compared with it, the Zoo's budget in env steps, parallel envs)
+ZOO = {"cartpole": ("dqn", 50_000, 1), "cartpole-ppo": ("ppo", 100_000, 8)}
 
 
 def preset_run(preset: str, seed: int) -> dict:
@@ -53,23 +60,24 @@ def preset_run(preset: str, seed: int) -> dict:
             "ok": level is not None and mean >= level, "rate": summary["steps_per_second"]}
 
 
-def rlplay_zoo_protocol(seed: int) -> dict:
+def rlplay_zoo_protocol(preset: str, seed: int) -> dict:
     from rlplay.core.training import RunSpec, run_training
 
-    spec = RunSpec.from_scene("cartpole", seed=seed, steps=ZOO_BUDGET, episodes=10**6, eval_every=ZOO_EVERY,
+    spec = RunSpec.from_scene(preset, seed=seed, steps=ZOO[preset][1], episodes=10**6, eval_every=ZOO_EVERY,
                               checkpoint_episodes=ZOO_EPISODES, stop_on_solved=True, keep_best=False, eval_episodes=0)
     s = run_training(spec)
     # Training seconds up to the solve: the run stopped there.
-    return {"kind": "zoo", "name": "rlplay cartpole", "seed": seed, "solved_at": s["solved_at_steps"],
+    return {"kind": "zoo", "name": f"rlplay {preset}", "seed": seed, "solved_at": s["solved_at_steps"],
             "seconds": s["wall_seconds"], "steps": s["steps"], "rate": s["steps_per_second"]}
 
 
-def sb3_zoo_protocol(seed: int) -> dict:
+def sb3_zoo_protocol(preset: str, seed: int) -> dict:
     import gymnasium as gym
     import numpy as np
     import torch
-    from stable_baselines3 import DQN
+    from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.env_util import make_vec_env
 
     torch.set_num_threads(1)
 
@@ -79,11 +87,13 @@ def sb3_zoo_protocol(seed: int) -> dict:
         def __init__(self) -> None:
             super().__init__()
             self.env = gym.make("CartPole-v1")
-            self.eval_seconds, self.solved_at, self.k = 0.0, None, 0
+            self.eval_seconds, self.solved_at, self.k, self.next_at = 0.0, None, 0, ZOO_EVERY
 
         def _on_step(self) -> bool:
-            if self.num_timesteps % ZOO_EVERY:
+            # With n parallel envs a call comes every n steps: evaluate at the first one past each 2,500.
+            if self.num_timesteps < self.next_at:
                 return True
+            self.next_at += ZOO_EVERY
             t0 = time.perf_counter()
             returns = []
             for _ in range(ZOO_EPISODES):
@@ -101,21 +111,26 @@ def sb3_zoo_protocol(seed: int) -> dict:
                 return False
             return True
 
-    model = DQN("MlpPolicy", gym.make("CartPole-v1"), seed=seed, device="cpu", verbose=0, **ZOO_DQN)
+    algo, budget, n_envs = ZOO[preset]
+    if algo == "dqn":
+        model = DQN("MlpPolicy", gym.make("CartPole-v1"), seed=seed, device="cpu", verbose=0, **ZOO_DQN)
+    else:
+        env = make_vec_env("CartPole-v1", n_envs=n_envs, seed=seed)
+        model = PPO("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **ZOO_PPO)
     callback = Checkpoints()
     t0 = time.perf_counter()
-    model.learn(total_timesteps=ZOO_BUDGET, callback=callback)
+    model.learn(total_timesteps=budget, callback=callback)
     seconds = time.perf_counter() - t0 - callback.eval_seconds
     steps = model.num_timesteps
-    return {"kind": "zoo", "name": "sb3 zoo dqn", "seed": seed, "solved_at": callback.solved_at,
+    return {"kind": "zoo", "name": f"sb3 zoo {algo}", "seed": seed, "solved_at": callback.solved_at,
             "seconds": seconds, "steps": steps, "rate": steps / seconds}
 
 
 def run_job(job: tuple) -> dict:
-    kind, name, seed = job
+    kind, preset, seed = job  # kind: "preset", "zoo sb3" or "zoo rlplay"
     if kind == "preset":
-        return preset_run(name, seed)
-    return rlplay_zoo_protocol(seed) if name == "rlplay cartpole" else sb3_zoo_protocol(seed)
+        return preset_run(preset, seed)
+    return (sb3_zoo_protocol if kind == "zoo sb3" else rlplay_zoo_protocol)(preset, seed)
 
 
 def fmt(x: float | None, spec: str) -> str:
@@ -149,6 +164,9 @@ def main(argv: list[str] | None = None) -> int:
                            if args.random_seeds else [3, 4, 5, 6, 7])
     print("seeds:", " ".join(map(str, seeds)), flush=True)
     jobs = [("preset", p, s) for p in args.presets for s in seeds]
+    compared = [p for p in args.presets if p in ZOO]
+    if args.zoo and not compared:
+        args.zoo = False  # no preset here has a Zoo counterpart
     if args.zoo:
         try:
             import stable_baselines3  # noqa: F401
@@ -156,7 +174,8 @@ def main(argv: list[str] | None = None) -> int:
             print("zoo: skipped (stable-baselines3 is not installed: pip install 'stable-baselines3==2.9.*')")
             args.zoo = False
         else:  # interleaved, so both see the same machine load
-            jobs += [job for s in seeds for job in (("zoo", "sb3 zoo dqn", s), ("zoo", "rlplay cartpole", s))]
+            jobs += [job for p in compared for s in seeds
+                     for job in (("zoo sb3", p, s), ("zoo rlplay", p, s))]
     rows: list[dict] = []
     with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=1) as pool:
         for r in pool.imap(run_job, jobs):
@@ -167,11 +186,12 @@ def main(argv: list[str] | None = None) -> int:
     print()
     for preset in args.presets:
         report([r for r in rows if r["kind"] == "preset" and r["name"] == preset], preset)
-    if args.zoo:
-        zoo = report([r for r in rows if r["name"] == "sb3 zoo dqn"], "zoo protocol: SB3")
-        ours = report([r for r in rows if r["name"] == "rlplay cartpole"], "zoo protocol: rlplay")
+    for preset in compared if args.zoo else ():
+        algo = ZOO[preset][0]
+        zoo = report([r for r in rows if r["name"] == f"sb3 zoo {algo}"], f"zoo {algo}: SB3")
+        ours = report([r for r in rows if r["name"] == f"rlplay {preset}"], f"zoo {algo}: rlplay")
         if zoo["steps"] and ours["steps"] and zoo["seconds"] and ours["seconds"]:
-            print(f"rlplay / zoo: env steps {ours['steps'] / zoo['steps']:.2f}×, training seconds {ours['seconds'] / zoo['seconds']:.2f}×")
+            print(f"rlplay / zoo ({algo}): env steps {ours['steps'] / zoo['steps']:.2f}×, training seconds {ours['seconds'] / zoo['seconds']:.2f}×")
     return 0
 
 
