@@ -116,6 +116,10 @@ def test_save_load_evaluate_round_trip(tmp_path):
     for name, net in session.agent.networks.items():
         for a, b in zip(net.state_dict().values(), loaded.agent.networks[name].state_dict().values()):
             assert (a == b).all()
+    # Putting a state back (keep-best does) drops the rollout the replaced policy gathered.
+    assert len(session.agent.rollout) == 1000 - 7 * 128
+    session.agent.load_state_dict(session.agent.state_dict())
+    assert session.agent.rollout == []
 
 
 def test_live_settings_reach_the_agent():

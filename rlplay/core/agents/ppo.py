@@ -96,7 +96,7 @@ class PPO(PolicyAgent):
         size = min(cfg.minibatch_size, n)
         sums = np.zeros(4)  # loss, policy loss, value loss, entropy: summed over minibatches
         clipped = 0.0
-        steps = 0
+        gradient_steps = 0
         for _ in range(cfg.n_epochs):
             order = self.rng.permutation(n)  # from the agent's seeded generator: reproducible
             for start in range(0, n, size):
@@ -113,13 +113,13 @@ class PPO(PolicyAgent):
                 sums += (loss, st["policy_loss"], st["value_loss"], st["entropy"])
                 with torch.no_grad():
                     clipped += float(((ratio - 1.0).abs() > cfg.clip_range).float().sum())
-                steps += 1
+                gradient_steps += 1
         with torch.no_grad():
             # How far the whole update moved the policy on this rollout: KL(π_old ‖ π) ≈ mean[(ρ − 1) − log ρ].
             log_ratio = _torch.log_probs_and_entropy(policy(x), a)[0] - old_logp
             approx_kl = float(((log_ratio.exp() - 1.0) - log_ratio).mean())
         self.updates += 1
-        mean = sums / steps
+        mean = sums / gradient_steps
         self.minibatches, self.minibatch_rows = -(-n // size), size
         # Means over the update's gradient steps; clip_fraction: the share of ratios outside [1 − ε, 1 + ε].
         self.last_stats = {"loss": float(mean[0]), "policy_loss": float(mean[1]), "value_loss": float(mean[2]),
@@ -132,6 +132,8 @@ class PPO(PolicyAgent):
 
     def load_extra_state(self, state: Any) -> None:
         self.updates = int(state.get("updates", 0))
+        # Steps gathered by the policy just replaced: its log π is no longer π_old for them.
+        self.rollout = []
 
 
 def clipped_surrogate(ratio: Any, advantage: Any, clip_range: float) -> Any:
