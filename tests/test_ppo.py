@@ -135,3 +135,17 @@ def test_live_settings_reach_the_agent():
     assert all(g["lr"] == 1.5e-4 for g in opt.param_groups) and session.agent.optimiser is opt
     # A clip range this small clips nearly every ratio after the first gradient step of four.
     assert session.agent.last_stats["clip_fraction"] > 0.5
+
+
+def test_nan_reward_stops_training_naming_the_step():
+    import math
+
+    import gymnasium as gym
+
+    from rlplay.core.errors import DivergenceError
+
+    session = Session(load_scene("cartpole-ppo"), params={"hidden_units": 16, "n_steps": 16}, seed=0)
+    session.run(steps=30)
+    session.env = gym.wrappers.TransformReward(session.env, lambda r: math.nan)
+    with pytest.raises(DivergenceError, match=r"ppo diverged at step 32: the loss is nan"):
+        session.run(steps=100)
