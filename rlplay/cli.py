@@ -1,4 +1,4 @@
-"""The ``rlplay`` command: the playground (default), the editor, serve, and headless train / sweep / eval / scenes / check.
+"""The ``rlplay`` command: the playground (default), the editor, serve, race, and headless train / sweep / eval / scenes / check.
 
 Heavy modules (the engine, rich, Textual, torch) are imported inside the commands, so
 ``rlplay --help`` stays instant.
@@ -90,6 +90,23 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1, this machine only)")
     serve.add_argument("--port", type=int, default=8000, help="port (default: 8000)")
     serve.add_argument("--root", default=".", metavar="DIR", help="the folder typed paths must stay inside (default: the current one)")
+
+    race = sub.add_parser("race", help="race algorithms or settings on the same seeds, side by side", description=(
+        "Race contestants (--algos × each setting's list of values) on the same seeds: every "
+        "contestant × seed is exactly the `rlplay train` run with that seed, trained on every core. "
+        "Opens the playground; --headless trains every run to its budget and prints the table."))
+    race.add_argument("scene", help="bundled scene name or a .toml file")
+    race.add_argument("--algos", "--algo", dest="algo", metavar="A,B[,...]", help="algorithms (default: the scene's preset)")
+    race.add_argument("--seeds", default="10", metavar="N|0-9|3,5,8", help="a number of seeds, or the seeds (default: 10)")
+    _add_setting_flags(race, lists=True)
+    race.add_argument("--episodes", type=int, metavar="N", help="episodes per run (default: the scene's budget)")
+    race.add_argument("--steps", type=int, metavar="N", help="env steps per run")
+    race.add_argument("--eval-episodes", type=int, metavar="N", help="greedy evaluation episodes when a run ends (default: the scene's)")
+    _add_eval_flags(race)
+    race.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the CPU count)")
+    race.add_argument("--metrics", metavar="DIR", help="write each run's metrics, as `rlplay train --metrics` does, into DIR")
+    race.add_argument("--headless", action="store_true", help="no playground: train every run to its budget, print the table")
+    race.add_argument("--json", action="store_true", help="with --headless: print the table as JSON")
 
     ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
     ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")
@@ -227,6 +244,12 @@ def cmd_serve(args: argparse.Namespace) -> int:
     return serve(args)
 
 
+def cmd_race(args: argparse.Namespace) -> int:
+    from rlplay.cli_race import race
+
+    return race(args)
+
+
 def cmd_eval(args: argparse.Namespace) -> int:
     import json
 
@@ -281,4 +304,5 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"play": cmd_play, "edit": cmd_edit, "train": cmd_train, "sweep": cmd_sweep, "serve": cmd_serve,
+            "race": cmd_race,
             "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}

@@ -18,7 +18,8 @@ from typing import Any
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.sweep.grid import BUDGET_FIELDS, SweepSpec, parse_list, parse_seeds, run_id
-from rlplay.core.sweep.stats import STATS_HINT, ConfigSummary, has_scipy, summarise
+from rlplay.core.sweep.local import default_workers
+from rlplay.core.sweep.stats import STATS_HINT, ConfigSummary, has_scipy, summarise, y_limits
 from rlplay.core.sweep.store import SweepDir
 
 CSV_TAIL = ["runs", "failed", "mean", "iqm", "ci_low", "ci_high", "solve_rate", "median_solved_at_steps",
@@ -35,13 +36,6 @@ def sweep_spec(args: Any) -> SweepSpec:
     return SweepSpec.from_scene(args.scene, algos=parse_list("--algo", args.algo) if args.algo else (),
                                 sets=sets, seeds=parse_seeds(args.seeds),
                                 budget={name: getattr(args, name, None) for name in BUDGET_FIELDS})
-
-
-def default_workers() -> int:
-    try:
-        return len(os.sched_getaffinity(0))  # the cores this process may use, not all the machine has
-    except AttributeError:
-        return os.cpu_count() or 1
 
 
 def sweep(args: Any) -> int:
@@ -200,7 +194,7 @@ def _chart(summaries: list[ConfigSummary], settings: list[str], colour: bool) ->
         plt.plot(x, list(curve.mean), marker="hd" if colour else MARKERS[i % len(MARKERS)], color=color,
                  label=f"{name} ({curve.runs} seeds)")
     plt.title("mean return over seeds" + (", dotted: 25–75%" if bands else ""))
-    clip = _y_clip([c for _, c in curves], bands)
+    clip = y_limits([c for _, c in curves], bands)
     if clip is not None:
         plt.ylim(*clip)
         plt.ylabel(f"y cut at {clip[0]:.4g}")
@@ -208,21 +202,6 @@ def _chart(summaries: list[ConfigSummary], settings: list[str], colour: bool) ->
     text = plt.build()
     plt.clear_figure()
     return text if colour else re.sub(r"\x1b\[[0-9;]*m", "", text)
-
-
-def _y_clip(curves: list[Any], bands: bool) -> tuple[float, float] | None:
-    """Y limits that leave out a deep start (the cliff's first episodes: -2000 against -13 later)
-    when it would squash everything after it into a line; None: the full range is fine."""
-    def values(curve: Any, start: int) -> list[float]:
-        series = (curve.mean, curve.low, curve.high) if bands else (curve.mean,)
-        return [v for line in series for v in line[start:]]
-
-    every = [v for c in curves for v in values(c, 0)]
-    later = [v for c in curves for v in values(c, len(c.mean) // 10)]  # from a tenth of the steps on
-    low, high = min(later), max(every)
-    if min(every) >= low - (high - low):
-        return None
-    return low - 0.1 * (high - low or 1.0), high + 0.05 * (high - low or 1.0)
 
 
 class _Progress:

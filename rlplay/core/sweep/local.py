@@ -12,6 +12,7 @@ which defaults to 1, when they are built.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -31,6 +32,14 @@ def _init_worker(stop_event: Any) -> None:
 
 def _run_in_worker(spec: RunSpec) -> Outcome:
     return run_one(spec, stop=_stop_event.is_set)
+
+
+def default_workers() -> int:
+    """The cores this process may use (a sweep's or a race's default number of workers)."""
+    try:
+        return len(os.sched_getaffinity(0))  # the cores this process may use, not all the machine has
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
 class LocalBackend:

@@ -196,3 +196,18 @@ def summarise(runs: list[RunSpec], records: Mapping[str, dict], solved: float | 
         if key in texts:
             summary.curve = learning_curve(texts[key])
     return list(groups.values())
+
+
+def y_limits(curves: list[Any], bands: bool) -> tuple[float, float] | None:
+    """Y limits that leave out a deep start (the cliff's first episodes: -2000 against -13 later)
+    when it would squash everything after it into a line; None: the full range is fine."""
+    def values(curve: Any, start: int) -> list[float]:
+        series = (curve.mean, curve.low, curve.high) if bands else (curve.mean,)
+        return [v for line in series for v in line[start:]]
+
+    every = [v for c in curves for v in values(c, 0)]
+    later = [v for c in curves for v in values(c, len(c.mean) // 10)]  # from a tenth of the steps on
+    low, high = min(later), max(every)
+    if min(every) >= low - (high - low):
+        return None
+    return low - 0.1 * (high - low or 1.0), high + 0.05 * (high - low or 1.0)
