@@ -12,6 +12,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import queue
+import sys
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -189,8 +190,6 @@ class Race:
 
     def __init__(self, contestants: Sequence[Contestant], *, workers: int | None = None,
                  metrics_dir: str | None = None) -> None:
-        from rlplay.core.race_worker import work
-
         self.contestants = list(contestants)
         self.states = [RunState(c, seed) for c, contestant in enumerate(self.contestants) for seed in contestant.seeds]
         self.members = [[i for i, s in enumerate(self.states) if s.contestant == c] for c in range(len(self.contestants))]
@@ -203,6 +202,21 @@ class Race:
             os.makedirs(metrics_dir, exist_ok=True)
         n = max(1, min(workers or default_workers(), len(specs)))
         context = multiprocessing.get_context("spawn")  # never fork a process that may hold torch's threads
+        # A UI may have replaced sys.stderr with an object without a real file descriptor, which
+        # multiprocessing hands to the processes it starts: give it the real one meanwhile.
+        stderr, sys.stderr = sys.stderr, sys.__stderr__ or sys.stderr
+        try:
+            self._start(context, n, specs, metrics_dir)
+        finally:
+            sys.stderr = stderr
+        self.training = False
+        self.closed = False
+        self._rate = (time.perf_counter(), 0, 0.0)  # (when, steps then, steps per second)
+        self.watch_seeds()
+
+    def _start(self, context: Any, n: int, specs: list[RunSpec], metrics_dir: str | None) -> None:
+        from rlplay.core.race_worker import work
+
         self._results = context.Queue()
         self._pipes, self._processes, self._synced = [], [], {}
         for w in range(n):
@@ -216,10 +230,6 @@ class Race:
             child.close()
             self._pipes.append(parent)
             self._processes.append(process)
-        self.training = False
-        self.closed = False
-        self._rate = (time.perf_counter(), 0, 0.0)  # (when, steps then, steps per second)
-        self.watch_seeds()
 
     # --- commands --------------------------------------------------------------------------
     def _send(self, *command: Any) -> None:
@@ -335,7 +345,7 @@ class Race:
         if now - when >= 1.0:
             rate = (steps - before) / (now - when) if self.training else 0.0
             self._rate = (now, steps, rate)
-        return rate if self.training else 0.0
+        return rate if self.training and not self.done else 0.0
 
     def runs_of(self, contestant: int) -> list[RunState]:
         return [self.states[i] for i in self.members[contestant]]

@@ -12,6 +12,7 @@ every slice checks for commands, so a pause or a quit is seen within a slice.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import time
 from typing import Any, Callable
@@ -149,11 +150,18 @@ def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any
     """The worker process's main: build its runs (index, spec, metrics file), then obey commands."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the process group; the parent decides
     results.cancel_join_thread()  # never hang on exit flushing updates nobody will read
+    # The terminal belongs to the parent (a UI draws on it): whatever goes wrong is sent, not printed.
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
     try:
-        mine = [_Run(index, spec, metrics) for index, spec, metrics in runs]
+        _work(worker, runs, commands, results)
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the parent says what went wrong
-        results.put(("error", worker, f"{type(exc).__name__}: {exc}"))
-        return
+        results.put(("error", worker, f"race worker {worker}: {type(exc).__name__}: {exc}"))
+
+
+def _work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any, results: Any) -> None:
+    mine = [_Run(index, spec, metrics) for index, spec, metrics in runs]
     watched: set[int] = set()
     training = False
     last_publish = last_view = 0.0
@@ -202,13 +210,15 @@ def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any
                     results.put(("synced", worker, args[0]))
                 continue
             if busy:
+                finished = False
                 for run in mine:
                     if not run.done:
                         run.train_slice(pending)
+                        finished = finished or run.done
                     if pending():
                         break
-                if time.perf_counter() - last_publish >= PUBLISH_PERIOD:
-                    publish(False)
+                if finished or time.perf_counter() - last_publish >= PUBLISH_PERIOD:
+                    publish(finished)  # a run at its budget: the last of it is sent at once
     finally:
         for run in mine:
             run.close_file()

@@ -20,12 +20,14 @@ from rlplay.core import agents
 from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
+from rlplay.core.race import Contestant, Race, against
 from rlplay.core.scenes import Scene, bundled_names, load_scene
 from rlplay.core.session import Session
 from rlplay.tui.engine import Engine, Job
 from rlplay.tui.saving import save_agent, set_keep_best
-from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, ScenePicker
+from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
+from rlplay.tui.screens.race import RaceScreen
 
 if TYPE_CHECKING:
     from rlplay.core.scene_edit import SceneDraft
@@ -63,7 +65,9 @@ class RlplayApp(App):
     TITLE = "rlplay"
 
     def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 10.0,
-                 deterministic: bool = False, train: bool = False, edit: "SceneDraft | None" = None) -> None:
+                 deterministic: bool = False, train: bool = False, edit: "SceneDraft | None" = None,
+                 race: list[Contestant] | None = None, race_workers: int | None = None,
+                 race_metrics: str | None = None) -> None:
         super().__init__()
         self.draft = edit  # the world being edited; ``edit`` opens the editor on it first (``rlplay edit``)
         self.engine = Engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
@@ -78,6 +82,9 @@ class RlplayApp(App):
         self._fits: dict[str, list[str]] = {}
         self.last_path: str | None = None
         self.keep_best: bool | None = None  # set by the b key and kept for every new session; None: the scene's
+        self._race_on_start = race
+        self.race_workers, self.race_metrics = race_workers, race_metrics
+        self.race: Race | None = None  # the race on screen, if one is
 
     @property
     def session(self) -> Session:
@@ -93,7 +100,9 @@ class RlplayApp(App):
             from rlplay.tui.screens.editor import EditorScreen
 
             self.push_screen(EditorScreen(self.draft, standalone=True))
-        if self._train_on_start:
+        if self._race_on_start:
+            self.start_race(self._race_on_start)
+        elif self._train_on_start:
             self.toggle_training()
 
     def _engine_loop(self) -> None:
@@ -224,6 +233,30 @@ class RlplayApp(App):
             self.last_path = path
             self._replace(lambda s: Session.load(source), f"Loaded {path}", True)
 
+    def start_race(self, contestants: list[Contestant]) -> None:
+        """Pause this session and race ``contestants`` on a screen of their own; x comes back here."""
+        self.pause()
+        try:
+            self.race = Race(contestants, workers=self.race_workers, metrics_dir=self.race_metrics)
+        except RlplayError as exc:
+            self.notify(str(exc), title="Could not race", severity="error", timeout=8)
+            return
+        self.push_screen(RaceScreen(self.race))
+
+    def race_against(self, algo: str, settings: str, seeds: str) -> None:
+        try:
+            contestants = against(self.session, algo, settings, seeds)
+        except RlplayError as exc:
+            self.notify(str(exc), title="Could not race", severity="error", timeout=8)
+            return
+        self.start_race(contestants)
+
+    def ask_race(self) -> None:
+        self.pause()
+        session = self.session
+        self.push_screen(RaceDialog(session.algo, self.algorithms_for(session.scene)),
+                         lambda answer: answer and self.race_against(*answer))
+
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
         if scene.source not in self._fits:
@@ -258,8 +291,9 @@ class RlplayApp(App):
 
     def show_help(self) -> None:
         names = {"question_mark": "?", "plus,equals_sign": "+", "minus": "-"}
+        bindings = RaceScreen.BINDINGS if isinstance(self.screen, RaceScreen) else MainScreen.BINDINGS
         keys = [(names.get(b.key, b.key), b.description + (" (policy iteration)" if b.action == "policy_update" else ""))
-                for b in MainScreen.BINDINGS]
+                for b in bindings]
         keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
         self.push_screen(HelpScreen(keys))
 
@@ -271,6 +305,16 @@ class RlplayApp(App):
         main = self.main
         if main is None:
             return
+        if isinstance(screen, RaceScreen):
+            yield SystemCommand("Train / pause all", "Start or pause every run of the race (space)", screen.action_toggle_training)
+            yield SystemCommand("Step all", "One transition by hand on every run (n)", lambda: screen.action_hand("step"))
+            yield SystemCommand("Episode all", "One episode by hand on every run (e)", lambda: screen.action_hand("episode"))
+            yield SystemCommand("Next contestant", "Edit the next contestant's settings (c)", screen.action_next_contestant)
+            yield SystemCommand("Next seed", "Show the selected contestant's next seed (s)", screen.action_next_seed)
+            yield SystemCommand("End race", "Stop the race and go back to the agent (x)", screen.action_end_race)
+            return
+        yield SystemCommand("Race", "Race this agent against another algorithm or settings, on several seeds (x)",
+                            self.ask_race)
         yield SystemCommand("Train / pause", "Start or pause training (space)", self.toggle_training)
         yield SystemCommand("Step", "One transition by hand (n)", lambda: self.hand("step"))
         yield SystemCommand("Episode", "One episode by hand (e)", lambda: self.hand("episode"))
@@ -333,9 +377,13 @@ class RlplayApp(App):
 
     # --- quitting --------------------------------------------------------------------------
     async def action_quit(self) -> None:
+        if self.race is not None:
+            self.race.close()
         self.engine.close(timeout=1.0)
         self.exit()
 
     def on_unmount(self) -> None:
+        if self.race is not None:
+            self.race.close()
         self.engine.close(timeout=1.0)
 

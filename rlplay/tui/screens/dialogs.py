@@ -1,4 +1,4 @@
-"""Small modal screens: help, a file path prompt (save, load), and the scene picker."""
+"""Small modal screens: help, a file path prompt (save, load), the scene picker, a race's opponent."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
-from textual.widgets import Input, Label, OptionList, Static
+from textual.widgets import Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
 HELP = (
@@ -101,3 +101,31 @@ class ScenePicker(ModalScreen[str | None]):
     @on(Input.Submitted, "#scene-path")
     def _typed(self, event: Input.Submitted) -> None:
         self.dismiss(event.value.strip() or None)
+
+
+class RaceDialog(ModalScreen["tuple[str, str, str] | None"]):
+    """Race the current agent against another algorithm or settings: (algo, settings, seeds)."""
+
+    BINDINGS = [Binding("escape", "dismiss(None)", "cancel")]
+
+    def __init__(self, algo: str, algorithms: list[str]) -> None:
+        super().__init__()
+        self.algo, self.algorithms = algo, algorithms
+
+    def compose(self) -> ComposeResult:
+        other = next((a for a in self.algorithms if a != self.algo), self.algo)
+        with Vertical(classes="dialog"):
+            yield Label(f"Race {self.algo} (its settings now) against", classes="dialog-title")
+            yield Select([(a, a) for a in self.algorithms], value=other, allow_blank=False, id="race-algo")
+            yield Input(placeholder="settings, e.g. alpha=0.1 epsilon=0.05 (optional)", id="race-settings")
+            yield Input("0-4", placeholder="seeds: 5, 0-9 or 3,5,8", id="race-seeds")
+            yield Label("both on the same seeds, from scratch · enter starts · escape cancels", classes="dialog-hint")
+
+    def on_mount(self) -> None:
+        self.query_one("#race-settings", Input).focus()
+
+    @on(Input.Submitted)
+    def _done(self, event: Input.Submitted) -> None:
+        algo = self.query_one("#race-algo", Select).value
+        self.dismiss((str(algo), self.query_one("#race-settings", Input).value,
+                      self.query_one("#race-seeds", Input).value))

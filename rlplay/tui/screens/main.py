@@ -98,6 +98,7 @@ class MainScreen(Screen):
         _key("c", "change_scene", "scene"),
         _key("w", "edit_scene", "edit the world", show=False),
         _key("a", "choose_algorithm", "algorithm", show=False),
+        _key("x", "race", "race"),
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
     ]
@@ -282,6 +283,10 @@ class MainScreen(Screen):
         select = self.query_one("#algo")
         select.focus()
         select.action_show_overlay()  # type: ignore[attr-defined]
+
+    def action_race(self) -> None:
+        self._acted()
+        self.rl_app.ask_race()
 
     def action_help(self) -> None:
         self._acted()

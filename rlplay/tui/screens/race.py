@@ -1,0 +1,202 @@
+"""The race screen: every contestant's world, one plot of all of them, a table, and the selected
+contestant's settings.
+
+The race's runs train in worker processes (:mod:`rlplay.core.race`); this screen only sends them
+commands and, on a timer, takes in their updates and redraws what changed. Space trains or
+pauses all, ``n``/``e`` step all by hand, ``c`` picks the contestant whose settings the panel
+edits (and whose changes the plot marks), ``s`` the seed its world shows, ``x`` ends the race.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from typing import Any
+
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.css.query import NoMatches
+from textual.screen import Screen
+from textual.widgets import Footer, Header, Static
+
+from rlplay.core import agents
+from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.errors import HyperparameterError
+from rlplay.core.params import specs
+from rlplay.core.race import Race
+from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged, show_value
+from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
+from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
+
+PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
+
+
+def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
+    return Binding(key, action, description, show=show, priority=True)
+
+
+class RaceScreen(Screen):
+    BINDINGS = [
+        _key("space", "toggle_training", "train/pause all"),
+        _key("n", "hand('step')", "step all"),
+        _key("e", "hand('episode')", "episode all"),
+        _key("c", "next_contestant", "contestant"),
+        _key("s", "next_seed", "seed shown"),
+        _key("x", "end_race", "end race"),
+        _key("question_mark", "help", "help"),
+        _key("q", "quit", "quit"),
+    ]
+
+    def __init__(self, race: Race) -> None:
+        super().__init__()
+        self.race = race
+        self.selected = 0
+        self._last_plot = 0.0
+        self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
+        self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
+
+    # --- layout ----------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        race = self.race
+        scene = race.models[0].scene
+        yield Header()
+        yield Static("", id="race-status")
+        with Horizontal(id="race-top"):
+            if isinstance(race.models[0].env, GridWorld):
+                with Horizontal(id="race-worlds"):
+                    for i, (contestant, model) in enumerate(zip(race.contestants, race.models)):
+                        yield ContestantWorld(i, contestant.name, model.env, id=f"world-{i}")
+            with Vertical(id="race-settings"):
+                yield Static("", id="race-edit-note")
+                yield self._panel()
+        yield RacePlot([c.name for c in race.contestants], solved=scene.solved, id="race-plot")
+        yield RaceTable(id="race-table")
+        yield Footer()
+
+    def _panel(self) -> AgentPanel:
+        algo = self.race.contestants[self.selected].algo
+        panel = AgentPanel(algo, [algo], specs(agents.agent_class(algo).Config),
+                           self.race.hyperparameters(self.selected), id="race-agent")
+        return panel
+
+    def on_mount(self) -> None:
+        self.title = f"rlplay · race · {self.race.models[0].scene.title}"
+        self.sub_title = " vs ".join(c.name for c in self.race.contestants)
+        self.set_interval(1 / getattr(self.app, "poll_hz", 10.0), self.poll)
+        self.poll(force=True)
+
+    def on_unmount(self) -> None:
+        self.race.close()
+
+    # --- drawing ---------------------------------------------------------------------------
+    def poll(self, force: bool = False) -> None:
+        """Take in the workers' updates; redraw what they changed."""
+        if self.race.closed:
+            return
+        if (self.race.poll() or force) and self.is_mounted:
+            try:
+                self._draw(force)
+            except NoMatches:
+                return  # being torn down (quitting, the race ending): nothing to draw on
+
+    def _draw(self, force: bool) -> None:
+        race = self.race
+        self.redraws.append(time.perf_counter())
+        n = len(race.contestants)
+        seeds = len(race.members[0])
+        state = "done" if race.done else ("training" if race.training else "paused")
+        name = race.contestants[self.selected].name
+        self.query_one("#race-status", Static).update(
+            f" {state} · {n} contestants × {seeds} seeds · {race.steps:,} steps · "
+            f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} worker processes")
+        self.query_one("#race-edit-note", Static).update(
+            f"[b]Settings of [{hex_colour(colour(self.selected))}]{name}[/][/]: edits apply to its "
+            f"{seeds} seeds only (c: another contestant)")
+        for i in range(n):
+            for world in self.query(f"#world-{i}"):
+                seed, view = race.view(i)
+                world.show(seed, view, i == self.selected)  # type: ignore[attr-defined]
+        self.query_one(AgentPanel).show(race.hyperparameters(self.selected))
+        self.query_one(RaceTable).show([race.row(i) for i in range(n)], self.selected)
+        now = time.monotonic()
+        if force or not race.training or race.done or now - self._last_plot >= PLOT_PERIOD:
+            curves = [race.curve(i) for i in range(n)]
+            if self.query_one(RacePlot).show(curves, (self.selected, race.markers(self.selected))):
+                self._last_plot = now
+        for error in race.errors:
+            self.notify(error, title="A race worker failed", severity="error", timeout=8)
+        race.errors.clear()
+
+    # --- actions ---------------------------------------------------------------------------
+    def _acted(self) -> None:
+        self.last_action_at = time.perf_counter()
+
+    def action_toggle_training(self) -> None:
+        self._acted()
+        if self.race.training:
+            self.race.pause()
+        elif self.race.done:
+            self.notify("every run has reached its budget; n and e still step by hand", timeout=3)
+        else:
+            self.race.train()
+        self.poll(force=True)
+
+    def action_hand(self, kind: str) -> None:
+        self._acted()
+        self.race.hand(kind)
+
+    async def action_next_contestant(self) -> None:
+        self._acted()
+        self.selected = (self.selected + 1) % len(self.race.contestants)
+        old = self.query_one(AgentPanel)
+        settings = self.query_one("#race-settings")
+        await old.remove()
+        await settings.mount(self._panel())
+        self.poll(force=True)
+
+    def action_next_seed(self) -> None:
+        self._acted()
+        self.race.watch(self.selected, self.race.watched[self.selected] + 1)
+
+    def action_end_race(self) -> None:
+        self._acted()
+        self.race.close()
+        self.app.pop_screen()
+        self.app.notify("Race ended", timeout=2)
+
+    def action_help(self) -> None:
+        self._acted()
+        self.app.show_help()  # type: ignore[attr-defined]
+
+    async def action_quit(self) -> None:
+        self._acted()
+        self.race.close()
+        await self.app.action_quit()
+
+    # --- settings --------------------------------------------------------------------------
+    @on(HyperInput.Submitted)
+    def _typed(self, event: HyperInput.Submitted) -> None:
+        if isinstance(event.input, HyperInput):
+            self._set(event.input, event.value)
+
+    @on(HyperInput.Nudge)
+    def _nudge(self, event: HyperInput.Nudge) -> None:
+        current = self.race.hyperparameters(self.selected).get(event.field.param)
+        if isinstance(current, (int, float)):
+            self._set(event.field, nudged(current, event.field.spec, event.up))
+
+    def _set(self, field: HyperInput, value: Any) -> None:
+        panel = self.query_one(AgentPanel)
+        try:
+            applied = self.race.set_hyperparameter(self.selected, field.param, value)
+        except HyperparameterError as exc:
+            message = f"{field.param}: {exc.message}"
+            panel.show_error(message)
+            self.notify(message, title="Refused", severity="error", timeout=4)
+            field.value = show_value(self.race.hyperparameters(self.selected).get(field.param))
+            return
+        panel.show_error("")
+        field.value = show_value(applied)
+        self.notify(f"{field.param}={show_value(applied)} for {self.race.contestants[self.selected].name}", timeout=2)

@@ -1,0 +1,113 @@
+"""A race's returns: one line per contestant (the mean over its seeds) in a shaded band, the
+greedy evaluations as dots, the scene's reference line and the selected contestant's setting
+changes; the legend in the border title.
+
+Colours are exact xterm-256 cube colours, so a 256-colour terminal shows them as they are and
+two contestants never fold into one shade. Every series is thinned to the plot's width first,
+so a long race costs what a short one costs to draw.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+from textual_plotext import PlotextPlot
+
+from rlplay.core.race import Curve
+from rlplay.core.sweep.stats import y_limits
+from rlplay.tui.widgets.reward_plot import thin
+
+# (line, band): blue, orange, green, magenta, yellow, cyan, red, violet; every channel in 0/95/135/175/215/255.
+COLOURS = (((0, 135, 255), (0, 75, 135)), ((255, 135, 0), (135, 75, 0)), ((0, 215, 95), (0, 95, 55)),
+           ((215, 95, 215), (95, 55, 95)), ((255, 215, 0), (95, 95, 0)), ((0, 215, 215), (0, 95, 95)),
+           ((255, 95, 95), (135, 55, 55)), ((175, 135, 255), (75, 55, 135)))
+REFERENCE = (95, 175, 95)
+BAND_MARKER = "░"
+EVAL_MARKER = "●"
+
+
+def colour(i: int) -> tuple[int, int, int]:
+    return COLOURS[i % len(COLOURS)][0]
+
+
+def hex_colour(rgb: tuple[int, int, int]) -> str:
+    return "#" + "".join(f"{c:02x}" for c in rgb)
+
+
+class RacePlot(PlotextPlot):
+    DEFAULT_CSS = """
+    RacePlot { height: 1fr; min-height: 8; }
+    """
+
+    def __init__(self, names: Sequence[str], solved: float | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.names, self.solved = list(names), solved
+        self._key: tuple | None = None
+        self.border_title = self._legend(None, False)
+
+    def _legend(self, band: str | None, evals: bool) -> str:
+        parts = [f"[{hex_colour(colour(i))}]━ {name}[/]" for i, name in enumerate(self.names)]
+        if band:
+            parts.append(f"{BAND_MARKER} {band} of seeds")
+        if self.solved is not None:
+            parts.append(f"[{hex_colour(REFERENCE)}]─ solved {self.solved:g}[/]")
+        if evals:
+            parts.append(f"{EVAL_MARKER} greedy eval")
+        return "  ".join(parts)
+
+    def show(self, curves: Sequence[Curve | None], markers: tuple[int, tuple[tuple[int, str], ...]]) -> bool:
+        """Redraw if anything changed; ``markers``: (contestant, its setting changes). Whether it redrew."""
+        key = (tuple(None if c is None else (c.episodes[-1], c.mean.tobytes(), c.eval_means) for c in curves),
+               markers, self.size)
+        if key == self._key:
+            return False
+        self._key = key
+        drawn = [(i, c) for i, c in enumerate(curves) if c is not None]
+        plt = self.plt
+        plt.clear_data()
+        plt.xlabel("episode")
+        if not drawn:
+            plt.title("returns: no episode finished by every seed yet")
+            self.border_title = self._legend(None, False)
+            self.refresh()
+            return True
+        window = drawn[0][1].window
+        plt.title(f"mean return over seeds, moving average of {window}" if window > 1 else "mean return over seeds")
+        limits = y_limits([c for _, c in drawn], True)
+        low_y = limits[0] if limits else min(float(c.low.min()) for _, c in drawn)
+        high_y = limits[1] if limits else max(float(c.high.max()) for _, c in drawn)
+        if limits:
+            plt.ylim(*limits)
+        columns = max(self.size.width - 12, 20)
+        cell = (high_y - low_y) / max(self.size.height - 6, 1) or 1.0
+        for i, c in drawn:  # bands first: every line is drawn over every band
+            xs, lows = thin(c.episodes.tolist(), c.low.tolist(), columns)
+            _, highs = thin(c.episodes.tolist(), c.high.tolist(), columns)
+            bx, by = [], []
+            for x, lo, hi in zip(xs, lows, highs):
+                ys = np.arange(max(lo, low_y), min(hi, high_y) + cell / 2, cell)
+                bx += [x] * len(ys)
+                by += ys.tolist()
+            if bx:
+                plt.scatter(bx, by, marker=BAND_MARKER, color=COLOURS[i % len(COLOURS)][1])
+        for i, c in drawn:
+            xs, ys = thin(c.episodes.tolist(), c.mean.tolist(), 2 * columns)
+            plt.plot(xs, ys, marker="braille", color=colour(i))
+        if self.solved is not None:
+            plt.hline(self.solved, REFERENCE)
+        evals = False
+        for i, c in drawn:
+            if c.eval_episodes:
+                evals = True
+                xs, ys = thin(list(c.eval_episodes), list(c.eval_means), columns)
+                plt.scatter(xs, ys, marker=EVAL_MARKER, color=colour(i))
+        selected, changes = markers
+        first = int(drawn[0][1].episodes[0])
+        for episode, _label in changes[-8:]:
+            plt.vline(max(episode, first), colour(selected))
+        if changes:
+            plt.title(f"{self.names[selected]}: " + "  ".join(f"{label} @{episode}" for episode, label in changes[-2:]))
+        self.border_title = self._legend(drawn[0][1].band, evals)
+        self.refresh()
+        return True
