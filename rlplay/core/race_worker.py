@@ -199,8 +199,7 @@ def _work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: An
                     for run in mine:
                         if run.index in indices:
                             run.session.set_hyperparameter(name, value)
-                            if not training:
-                                run.session.publish()  # applies it now, so the marker shows
+                            run.session.publish()  # between two steps here: apply it now, marker and all
                     publish(False)
                 elif command == "watch":
                     watched = set(args[0])

@@ -56,6 +56,20 @@ class RacePlot(PlotextPlot):
             parts.append(f"{EVAL_MARKER} greedy eval")
         return "  ".join(parts)
 
+    def _band(self, c: Curve, columns: int, low_y: float, high_y: float) -> tuple[list[float], list[float]]:
+        """Points filling the band, one per cell: every column across (however few episodes), every row between."""
+        cell = (high_y - low_y) / max(self.size.height - 6, 1) or 1.0
+        xs = np.linspace(float(c.episodes[0]), float(c.episodes[-1]), min(columns, 4 * len(c.episodes)))
+        lows = np.clip(np.interp(xs, c.episodes, c.low), low_y, high_y)
+        highs = np.clip(np.interp(xs, c.episodes, c.high), low_y, high_y)
+        bx: list[float] = []
+        by: list[float] = []
+        for x, lo, hi in zip(xs, lows, highs):
+            ys = np.append(np.arange(lo, hi, cell), hi)
+            bx += [float(x)] * len(ys)
+            by += ys.tolist()
+        return bx, by
+
     def show(self, curves: Sequence[Curve | None], markers: tuple[int, tuple[tuple[int, str], ...]]) -> bool:
         """Redraw if anything changed; ``markers``: (contestant, its setting changes). Whether it redrew."""
         key = (tuple(None if c is None else (c.episodes[-1], c.mean.tobytes(), c.eval_means) for c in curves),
@@ -80,17 +94,8 @@ class RacePlot(PlotextPlot):
         if limits:
             plt.ylim(*limits)
         columns = max(self.size.width - 12, 20)
-        cell = (high_y - low_y) / max(self.size.height - 6, 1) or 1.0
         for i, c in drawn:  # bands first: every line is drawn over every band
-            xs, lows = thin(c.episodes.tolist(), c.low.tolist(), columns)
-            _, highs = thin(c.episodes.tolist(), c.high.tolist(), columns)
-            bx, by = [], []
-            for x, lo, hi in zip(xs, lows, highs):
-                ys = np.arange(max(lo, low_y), min(hi, high_y) + cell / 2, cell)
-                bx += [x] * len(ys)
-                by += ys.tolist()
-            if bx:
-                plt.scatter(bx, by, marker=BAND_MARKER, color=COLOURS[i % len(COLOURS)][1])
+            plt.scatter(*self._band(c, columns, low_y, high_y), marker=BAND_MARKER, color=COLOURS[i % len(COLOURS)][1])
         for i, c in drawn:
             xs, ys = thin(c.episodes.tolist(), c.mean.tolist(), 2 * columns)
             plt.plot(xs, ys, marker="braille", color=colour(i))
