@@ -3,7 +3,7 @@
 Each run is the session its :class:`~rlplay.core.training.RunSpec` builds, stepped exactly as
 ``rlplay train`` steps it (``Session.run`` with the run's budget), so a run's metrics equal
 ``rlplay train``'s for that seed, byte for byte. The worker trains its runs in turn, a slice of
-about 10 ms each, and between slices reads its commands (train, pause, hand steps, settings,
+about 5 ms each, and between slices reads its commands (train, pause, hand steps, settings,
 which seed's world to send) and, at most ~30 times a second, sends what changed: new return
 buckets, evaluations, markers, counters, and the world of the seeds being watched. Every wait and
 every slice checks for commands, so a pause or a quit is seen within a slice.
@@ -25,8 +25,9 @@ from rlplay.core.training import RunSpec
 
 PUBLISH_PERIOD = 1 / 30  # seconds between two updates while training
 VIEW_PERIOD = 0.2  # seconds between two copies of a watched seed's world while training
-SLICE = 0.010  # seconds of training per run before the next one gets its turn
+SLICE = 0.005  # seconds of training per run before the next one gets its turn
 MAX_SLICE_STEPS = 20_000
+NICE = 10  # workers yield the CPU to the process that draws: training flat out never starves the UI
 
 
 class _Run:
@@ -149,6 +150,10 @@ class _Run:
 def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any, results: Any) -> None:
     """The worker process's main: build its runs (index, spec, metrics file), then obey commands."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the process group; the parent decides
+    try:
+        os.nice(NICE)
+    except OSError:
+        pass
     results.cancel_join_thread()  # never hang on exit flushing updates nobody will read
     # The terminal belongs to the parent (a UI draws on it): whatever goes wrong is sent, not printed.
     devnull = os.open(os.devnull, os.O_WRONLY)
@@ -158,6 +163,11 @@ def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any
         _work(worker, runs, commands, results)
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the parent says what went wrong
         results.put(("error", worker, f"race worker {worker}: {type(exc).__name__}: {exc}"))
+        results.close()
+        results.join_thread()  # the error reaches the parent before the process ends
+    # Files are closed and nothing else needs tidying: skip the interpreter's slow teardown, so
+    # quitting the app is never kept waiting on it.
+    os._exit(0)
 
 
 def _work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any, results: Any) -> None:
@@ -209,15 +219,14 @@ def _work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: An
                     results.put(("synced", worker, args[0]))
                 continue
             if busy:
-                finished = False
                 for run in mine:
                     if not run.done:
                         run.train_slice(pending)
-                        finished = finished or run.done
+                        # Checked after every slice, not every round: a round of many seeds is long.
+                        if run.done or time.perf_counter() - last_publish >= PUBLISH_PERIOD:
+                            publish(run.done)  # a run at its budget: the last of it is sent at once
                     if pending():
                         break
-                if finished or time.perf_counter() - last_publish >= PUBLISH_PERIOD:
-                    publish(finished)  # a run at its budget: the last of it is sent at once
     finally:
         for run in mine:
             run.close_file()

@@ -30,7 +30,7 @@ from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged, show_
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
 
-PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
+PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel, even off the UI thread
 
 
 def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
@@ -110,10 +110,10 @@ class RaceScreen(Screen):
         name = race.contestants[self.selected].name
         self.query_one("#race-status", Static).update(
             f" {state} · {n} contestants × {seeds} seeds · {race.steps:,} steps · "
-            f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} worker processes")
+            f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} worker processes", layout=False)
         self.query_one("#race-edit-note", Static).update(
             f"[b]Settings of [{hex_colour(colour(self.selected))}]{name}[/][/]: edits apply to its "
-            f"{seeds} seeds only (c: another contestant)")
+            f"{seeds} seeds only (c: another contestant)", layout=False)
         for i in range(n):
             for world in self.query(f"#world-{i}"):
                 seed, view = race.view(i)

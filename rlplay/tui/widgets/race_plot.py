@@ -9,6 +9,7 @@ so a long race costs what a short one costs to draw.
 
 from __future__ import annotations
 
+import threading
 from typing import Any, Sequence
 
 import numpy as np
@@ -44,7 +45,16 @@ class RacePlot(PlotextPlot):
         super().__init__(**kwargs)
         self.names, self.solved = list(names), solved
         self._key: tuple | None = None
+        self._text: Any = ""
+        self._wanted: tuple | None = None  # the latest figure asked for: (curves, markers)
+        self._lock = threading.Lock()
+        self._building = False
         self.border_title = self._legend(None, False)
+
+    def render(self) -> Any:
+        # The figure is built off the UI thread (see show); Textual renders it again for any
+        # layout pass, and that costs nothing.
+        return self._text
 
     def _legend(self, band: str | None, evals: bool) -> str:
         parts = [f"[{hex_colour(colour(i))}]━ {name}[/]" for i, name in enumerate(self.names)]
@@ -71,21 +81,54 @@ class RacePlot(PlotextPlot):
         return bx, by
 
     def show(self, curves: Sequence[Curve | None], markers: tuple[int, tuple[tuple[int, str], ...]]) -> bool:
-        """Redraw if anything changed; ``markers``: (contestant, its setting changes). Whether it redrew."""
+        """Draw anew if anything changed; ``markers``: (contestant, its setting changes). Whether it will.
+
+        plotext builds a figure in pure Python (tens of ms): in a thread of its own, so the UI
+        thread goes on drawing the other panels and answering keys meanwhile; the latest data
+        wins. Tests (``app.deterministic``) build it at once, so a snapshot shows it.
+        """
         key = (tuple(None if c is None else (c.episodes[-1], c.mean.tobytes(), c.eval_means) for c in curves),
                markers, self.size)
         if key == self._key:
             return False
         self._key = key
+        with self._lock:
+            self._wanted = (tuple(curves), markers)
+            if self._building:
+                return True  # the builder takes the latest when it is done with the one in hand
+            self._building = True
+        if getattr(self.app, "deterministic", False):
+            self._build(lambda f: f())
+        else:
+            self.run_worker(lambda: self._build(self.app.call_from_thread), thread=True, group="race-plot",
+                            exit_on_error=False)
+        return True
+
+    def _build(self, on_ui: Any) -> None:
+        while True:
+            with self._lock:
+                wanted, self._wanted = self._wanted, None
+                if wanted is None:
+                    self._building = False
+                    return
+            text, legend = self._figure(*wanted)
+
+            def shown(text: Any = text, legend: str = legend) -> None:
+                self._text = text
+                self.border_title = legend
+                self.refresh()
+
+            on_ui(shown)
+
+    def _figure(self, curves: Sequence[Curve | None], markers: tuple[int, tuple[tuple[int, str], ...]]) -> tuple[Any, str]:
+        """The figure as text, and the legend for the border."""
         drawn = [(i, c) for i, c in enumerate(curves) if c is not None]
         plt = self.plt
         plt.clear_data()
         plt.xlabel("episode")
         if not drawn:
             plt.title("returns: no episode finished by every seed yet")
-            self.border_title = self._legend(None, False)
-            self.refresh()
-            return True
+            return PlotextPlot.render(self), self._legend(None, False)
         window = drawn[0][1].window
         plt.title(f"mean return over seeds, moving average of {window}" if window > 1 else "mean return over seeds")
         limits = y_limits([c for _, c in drawn], True)
@@ -113,6 +156,4 @@ class RacePlot(PlotextPlot):
             plt.vline(max(episode, first), colour(selected))
         if changes:
             plt.title(f"{self.names[selected]}: " + "  ".join(f"{label} @{episode}" for episode, label in changes[-2:]))
-        self.border_title = self._legend(drawn[0][1].band, evals)
-        self.refresh()
-        return True
+        return PlotextPlot.render(self), self._legend(drawn[0][1].band, evals)

@@ -28,6 +28,7 @@ class RaceTable(Static):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("", **kwargs)
         self._key: tuple | None = None
+        self._rows = -1
 
     def show(self, rows: Sequence[Row], selected: int) -> None:
         key = (tuple(cells(row) for row in rows), selected)
@@ -41,7 +42,8 @@ class RaceTable(Static):
         for i, line in enumerate(key[0]):
             mark = Text("▶" if i == selected else " ", style="bold")
             table.add_row(mark, Text(line[0], style=f"bold {hex_colour(colour(i))}"), *line[1:])
-        self.update(table)
+        self.update(table, layout=len(rows) != self._rows)  # the same rows: the same size, no layout pass
+        self._rows = len(rows)
 
 
 class ContestantWorld(Vertical):
@@ -62,7 +64,9 @@ class ContestantWorld(Vertical):
         yield grid
 
     def show(self, seed: int, view: Mapping[str, Any] | None, selected: bool) -> None:
-        self.border_title = f"[{hex_colour(colour(self.index))}]{self.name_}[/] · seed {seed}"
+        title = f"[{hex_colour(colour(self.index))}]{self.name_}[/] · seed {seed}"
+        if title != self.border_title:
+            self.border_title = title
         self.set_class(selected, "-selected")
         if view is not None:
             snap = SimpleNamespace(obs=view["obs"], trail=view["trail"],
