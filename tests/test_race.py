@@ -62,7 +62,7 @@ def test_hand_steps_settings_and_closing():
         alone = Session(grid_scene(), algo="sarsa", seed=1)
         alone.run(episodes=1, publish_hz=0)
         assert race.runs_of(1)[1].steps == alone.total_steps
-        assert race.view(1)[1]["values"].shape == (alone.world.n_states,)
+        assert race.view(1)[1]["view"].values.shape == (alone.world.n_states,)
         race.set_hyperparameter(1, "epsilon", 0.3)
         race.hand("step")
         race.settle()

@@ -121,7 +121,7 @@ class RunState:
     error: str | None = None
     hyperparameters: Mapping[str, Any] = field(default_factory=dict)
     markers: tuple[tuple[int, str], ...] = ()
-    view: Mapping[str, Any] | None = None  # obs, trail, values, greedy of a watched seed
+    view: Mapping[str, Any] | None = None  # obs, trail and AgentView (no Q-table) of a watched seed
 
     def take(self, update: Mapping[str, Any]) -> None:
         if update["bucket"] != self.bucket:

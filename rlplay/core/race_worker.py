@@ -15,6 +15,7 @@ import json
 import os
 import signal
 import time
+from dataclasses import replace
 from typing import Any, Callable
 
 from rlplay.core.errors import DivergenceError
@@ -141,9 +142,9 @@ class _Run:
         if markers != self.sent_markers:
             update["markers"] = self.sent_markers = markers
         if with_view:
-            view = session.agent.view(session.obs)
-            update["view"] = {"obs": session.obs, "trail": tuple(session.trail), "values": view.values,
-                              "greedy": view.greedy}
+            # What a world view draws (values, arrows, ...), without the Q-table it does not.
+            view = replace(session.agent.view(session.obs), q_table=None, current={}, stats={})
+            update["view"] = {"obs": session.obs, "trail": tuple(session.trail), "view": view}
         return update
 
 

@@ -54,6 +54,7 @@ class RaceScreen(Screen):
         self.race = race
         self.selected = 0
         self._last_plot = 0.0
+        self._note = ""
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
 
@@ -111,9 +112,11 @@ class RaceScreen(Screen):
         self.query_one("#race-status", Static).update(
             f" {state} · {n} contestants × {seeds} seeds · {race.steps:,} steps · "
             f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} worker processes", layout=False)
-        self.query_one("#race-edit-note", Static).update(
-            f"[b]Settings of [{hex_colour(colour(self.selected))}]{name}[/][/]: edits apply to its "
-            f"{seeds} seeds only (c: another contestant)", layout=False)
+        note = (f"[b]Settings of [{hex_colour(colour(self.selected))}]{name}[/][/]: edits apply to its "
+                f"{seeds} seeds only (c: another contestant)")
+        if note != self._note:  # a new contestant: its name may take another line, so a layout pass
+            self._note = note
+            self.query_one("#race-edit-note", Static).update(note)
         for i in range(n):
             for world in self.query(f"#world-{i}"):
                 seed, view = race.view(i)

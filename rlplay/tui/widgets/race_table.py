@@ -69,6 +69,4 @@ class ContestantWorld(Vertical):
             self.border_title = title
         self.set_class(selected, "-selected")
         if view is not None:
-            snap = SimpleNamespace(obs=view["obs"], trail=view["trail"],
-                                   view=SimpleNamespace(values=view["values"], greedy=view["greedy"]))
-            self.query_one(GridView).show(snap)
+            self.query_one(GridView).show(SimpleNamespace(**view))  # obs, trail, view: what a snapshot has
