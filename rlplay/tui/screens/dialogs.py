@@ -117,9 +117,11 @@ class RaceDialog(ModalScreen["tuple[str, str, str] | None"]):
         with Vertical(classes="dialog"):
             yield Label(f"Race {self.algo} (its settings now) against", classes="dialog-title")
             yield Select([(a, a) for a in self.algorithms], value=other, allow_blank=False, id="race-algo")
-            yield Input(placeholder="settings, e.g. alpha=0.1 epsilon=0.05 (optional)", id="race-settings")
-            yield Input("0-4", placeholder="seeds: 5, 0-9 or 3,5,8", id="race-seeds")
-            yield Label("both on the same seeds, from scratch · enter starts · escape cancels", classes="dialog-hint")
+            yield Label("with these settings (optional):", classes="dialog-hint")
+            yield Input(placeholder="e.g. alpha=0.1 epsilon=0.05", id="race-settings")
+            yield Label("on the seeds (a count, 0-9 or 3,5,8), both from scratch:", classes="dialog-hint")
+            yield Input("0-4", placeholder="e.g. 5, 0-9 or 3,5,8", id="race-seeds")
+            yield Label("enter starts · escape cancels", classes="dialog-hint")
 
     def on_mount(self) -> None:
         self.query_one("#race-settings", Input).focus()

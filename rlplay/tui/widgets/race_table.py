@@ -57,6 +57,7 @@ class ContestantWorld(Vertical):
     def __init__(self, index: int, name: str, env: GridWorld, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.index, self.name_, self.env = index, name, env
+        self.styles.min_width = len(name) + 16  # room for "name · seed N" in the border
 
     def compose(self) -> ComposeResult:
         grid = GridView(self.env)
