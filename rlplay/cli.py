@@ -304,5 +304,4 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"play": cmd_play, "edit": cmd_edit, "train": cmd_train, "sweep": cmd_sweep, "serve": cmd_serve,
-            "race": cmd_race,
-            "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
+            "race": cmd_race, "eval": cmd_eval, "scenes": cmd_scenes, "check": cmd_check}
