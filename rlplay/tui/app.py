@@ -295,7 +295,8 @@ class RlplayApp(App):
         keys = [(names.get(b.key, b.key), b.description + (" (policy iteration)" if b.action == "policy_update" else ""))
                 for b in bindings]
         keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
-        self.push_screen(HelpScreen(keys))
+        algo = self.session.algo
+        self.push_screen(HelpScreen(keys, algo=algo, update_rule=agents.agent_class(algo).update_rule))
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)

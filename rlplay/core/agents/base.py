@@ -85,6 +85,9 @@ class Agent(ABC):
     tabular: ClassVar[bool] = True  # needs a discrete observation space (continuous ones get discretised)
     needs_model: ClassVar[bool] = False  # needs the transition model P (value iteration)
     summary: ClassVar[str] = ""
+    # The update in one line of plain text, shown with the algorithm so the inspector's numbers
+    # (target, TD error, loss) have a meaning; every registered agent sets it.
+    update_rule: ClassVar[str] = ""
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         self.world = world

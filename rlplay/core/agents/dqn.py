@@ -78,6 +78,7 @@ class DQN(DeepAgent):
     algo = "dqn"
     Config = DQNConfig
     summary = "deep Q-network: replay memory, target network, ε-greedy"
+    update_rule = "loss = Huber(Q(s,a) − [r + γ max_a' Q_target(s',a')]) on replayed batches"
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed)

@@ -14,6 +14,7 @@ from rlplay.core.agents.tabular import TabularAgent
 class ExpectedSarsa(TabularAgent):
     algo = "expected-sarsa"
     summary = "TD control with the expected value of the ε-greedy policy"
+    update_rule = "Q(s,a) ← Q(s,a) + α[r + γ Σ_a' π(a'|s') Q(s',a') − Q(s,a)]"
 
     def learn(self, t: Transition) -> Update:
         cfg = self.config

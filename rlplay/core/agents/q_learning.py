@@ -15,6 +15,7 @@ from rlplay.core.agents.tabular import TabularAgent
 class QLearning(TabularAgent):
     algo = "q-learning"
     summary = "off-policy TD control: bootstraps from max Q(s', ·)"
+    update_rule = "Q(s,a) ← Q(s,a) + α[r + γ max_a' Q(s',a') − Q(s,a)]"
 
     def learn(self, t: Transition) -> Update:
         # A terminal next state has value 0; a truncated one still has its estimated value.

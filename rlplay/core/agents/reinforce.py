@@ -38,6 +38,7 @@ class Reinforce(PolicyAgent):
     algo = "reinforce"
     Config = ReinforceConfig
     summary = "Monte-Carlo policy gradient with an optional learned baseline"
+    update_rule = "θ ← θ + lr ∇ Σ_t log π(a_t|s_t) (G_t − b(s_t)), G_t the return from t"
 
     value_name = "baseline"
 

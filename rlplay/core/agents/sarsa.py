@@ -17,6 +17,7 @@ from rlplay.core.agents.tabular import TabularAgent
 class Sarsa(TabularAgent):
     algo = "sarsa"
     summary = "on-policy TD control: bootstraps from the next action taken"
+    update_rule = "Q(s,a) ← Q(s,a) + α[r + γ Q(s',a') − Q(s,a)], a' ε-greedy"
 
     _next: tuple[Any, int] | None = None  # (s', a') chosen by the last update
 

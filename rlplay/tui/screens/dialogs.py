@@ -10,6 +10,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
+from textual.widget import Widget
 from textual.widgets import Input, Label, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
@@ -26,26 +27,60 @@ HELP = (
 )
 
 
+class KeyTable(Widget):
+    """Keys and what they do, in two columns where the width allows, else one; never wrapped."""
+
+    DEFAULT_CSS = """
+    KeyTable { height: auto; }
+    """
+
+    def __init__(self, keys: Iterable[tuple[str, str]], **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.keys = list(keys)
+        self.key_width = max((len(k) for k, _ in self.keys), default=0)
+
+    def _split(self, width: int) -> list[list[tuple[str, str]]]:
+        """The keys in columns: two, each as wide as its own longest line, if they fit ``width``."""
+        half = (len(self.keys) + 1) // 2
+        two = [self.keys[:half], self.keys[half:]]
+        return two if sum(self._width(c) for c in two) - 3 <= width else [self.keys]
+
+    def _width(self, column: list[tuple[str, str]]) -> int:
+        return self.key_width + 2 + max((len(d) for _, d in column), default=0) + 3
+
+    def get_content_height(self, container, viewport, width: int) -> int:
+        return len(self._split(width)[0])
+
+    def render(self) -> Text:
+        columns = self._split(self.size.width)
+        table = Text(no_wrap=True, overflow="ellipsis")
+        for r in range(len(columns[0])):
+            if r:
+                table.append("\n")
+            for column in columns:
+                if r < len(column):
+                    key, description = column[r]
+                    table.append(f"{key:>{self.key_width}}  ", "bold")
+                    table.append(description.ljust(self._width(column) - self.key_width - 2))
+        return table
+
+
 class HelpScreen(ModalScreen[None]):
     BINDINGS = [Binding("escape,question_mark,q", "dismiss", "close")]
 
-    def __init__(self, keys: Iterable[tuple[str, str]], text: str = HELP, title: str = "rlplay: keys") -> None:
+    def __init__(self, keys: Iterable[tuple[str, str]], text: str = HELP, title: str = "rlplay: keys",
+                 algo: str = "", update_rule: str = "") -> None:
         super().__init__()
         self.keys = list(keys)
         self.text, self.title_text = text, title
+        self.algo, self.update_rule = algo, update_rule
 
     def compose(self) -> ComposeResult:
-        table = Text()
-        half = (len(self.keys) + 1) // 2
-        width = max(len(description) for _, description in self.keys) + 2  # two columns as narrow as they can be
-        for left, right in zip(self.keys[:half], self.keys[half:] + [("", "")]):
-            for key, description in (left, right):
-                table.append(f"{key:>8}  ", "bold")
-                table.append(f"{description:<{width}}")
-            table.append("\n")
         with Vertical(id="help-box", classes="dialog"):
             yield Label(self.title_text, classes="dialog-title")
-            yield Static(table)
+            if self.update_rule:
+                yield Static(Text.assemble((f"{self.algo}  ", "bold"), self.update_rule), id="help-rule")
+            yield KeyTable(self.keys)
             yield Static(self.text, id="help-text", markup=False)
             yield Label("escape closes", classes="dialog-hint")
 
@@ -82,7 +117,9 @@ class ScenePicker(ModalScreen[str | None]):
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label("Change scene", classes="dialog-title")
-            options = [Option(Text.assemble((f"{name:<14}", "bold"), title), id=name) for name, title in self.scenes]
+            # The name column as wide as the longest name: a name never runs into its title.
+            width = max((len(name) for name, _ in self.scenes), default=0) + 2
+            options = [Option(Text.assemble((f"{name:<{width}}", "bold"), title), id=name) for name, title in self.scenes]
             yield OptionList(*options, id="scenes")
             yield Input(placeholder="or a scene file: path/to/scene.toml", id="scene-path")
             yield Label("enter to open · escape to cancel", classes="dialog-hint")

@@ -24,7 +24,7 @@ from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
-from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
+from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, nudged
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView, tuple_text
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.inspector import StepInspector
@@ -85,6 +85,9 @@ class MainScreen(Screen):
         _key("space", "toggle_training", "train/pause"),
         _key("n", "hand_step", "step"),
         _key("e", "hand_episode", "episode"),
+        # Help and quit early: the footer is cut at the right on narrow terminals (80 columns).
+        _key("question_mark", "help", "help"),
+        _key("q", "quit", "quit"),
         _key("u", "policy_update", "policy update"),  # policy iteration only (check_action)
         _key("r", "reset", "reset"),
         _key("plus,equals_sign", "speed(1)", "faster"),
@@ -99,8 +102,6 @@ class MainScreen(Screen):
         _key("w", "edit_scene", "edit the world", show=False),
         _key("a", "choose_algorithm", "algorithm", show=False),
         _key("x", "race", "race"),
-        _key("question_mark", "help", "help"),
-        _key("q", "quit", "quit"),
     ]
 
     def __init__(self) -> None:
@@ -147,7 +148,7 @@ class MainScreen(Screen):
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
                 panel = AgentPanel(session.algo, self.rl_app.algorithms_for(scene), specs(cls.Config),
-                                   session.snapshot.hyperparameters, id="agent")
+                                   session.snapshot.hyperparameters, cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
                 names = action_names(session)
@@ -310,23 +311,35 @@ class MainScreen(Screen):
         if isinstance(current, (int, float)):
             self._set(field, nudged(current, field.spec, event.up))
 
+    @on(HyperToggle.Changed)
+    def _toggled(self, event: HyperToggle.Changed) -> None:
+        toggle = event.control
+        if isinstance(toggle, HyperToggle) and self._apply(toggle.param, event.value) is None:
+            with toggle.prevent(HyperToggle.Changed):
+                toggle.value = bool(self.session.snapshot.hyperparameters.get(toggle.param))
+
     def _set(self, field: HyperInput, value: Any) -> None:
+        applied = self._apply(field.param, value)
+        if applied is None:
+            applied = self.session.snapshot.hyperparameters.get(field.param)
+        field.value = f"{applied:.6g}" if isinstance(applied, float) else str(applied)
+
+    def _apply(self, param: str, value: Any) -> Any:
+        """Set a hyperparameter; the value applied, or None (and a message) if it was refused."""
         from rlplay.core.errors import HyperparameterError
 
         panel = self.query_one(AgentPanel)
         try:
-            applied = self.session.set_hyperparameter(field.param, value)
+            applied = self.session.set_hyperparameter(param, value)
         except HyperparameterError as exc:
-            message = f"{field.param}: {exc.message}"
+            message = f"{param}: {exc.message}"
             panel.show_error(message)
             self.notify(message, title="Refused", severity="error", timeout=4)
-            old = self.session.snapshot.hyperparameters.get(field.param)
-            field.value = f"{old:.6g}" if isinstance(old, float) else str(old)
-            return
+            return None
         panel.show_error("")
-        field.value = f"{applied:.6g}" if isinstance(applied, float) else str(applied)
         if not self.rl_app.engine.training:
             self.rl_app.publish_soon()
+        return applied
 
     @on(AgentPanel.AlgorithmChosen)
     def _algorithm(self, event: AgentPanel.AlgorithmChosen) -> None:

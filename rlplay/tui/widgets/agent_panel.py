@@ -1,8 +1,9 @@
 """The agent panel: the algorithm chooser and one editable field per live hyperparameter.
 
 Fields come from the agent's config dataclass (``specs``), so a new agent's settings show up
-without touching this file. Fields accept digits and ``.`` only: every letter (and ``+``/``-``)
-stays a command key of the app, whatever has focus.
+without touching this file. A number field takes what a number is written with (digits, ``.``,
+``e``, ``+``, ``-``: ``1e-3``); every other key stays a command key of the app, whatever has focus.
+True/false settings are check boxes (enter or a click toggles them).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
-from textual.widgets import Input, Label, Select, Static
+from textual.widgets import Checkbox, Input, Label, Select, Static
 
 from rlplay.core.params import ParamSpec
 
@@ -68,7 +69,7 @@ class HyperInput(Input):
             self.field, self.up = field, up
 
     def __init__(self, name: str, spec: ParamSpec, value: Any, **kwargs: Any) -> None:
-        super().__init__(show_value(value), restrict=r"[0-9.]*", compact=True, id=f"hp-{name}",
+        super().__init__(show_value(value), restrict=r"[0-9.eE+-]*", compact=True, id=f"hp-{name}",
                          select_on_focus=True, **kwargs)
         self.param = name
         self.spec = spec
@@ -76,11 +77,13 @@ class HyperInput(Input):
 
     @staticmethod
     def _typed(character: str | None) -> bool:
-        return character is not None and (character.isdigit() or character == ".")
+        return character is not None and (character.isdigit() or character in ".eE+-")
 
     def check_consume_key(self, key: str, character: str | None) -> bool:
-        # Only digits and "." are typed here; every other key stays with the app's bindings.
-        return self._typed(character)
+        # Only a number's characters are typed here (so e, + and - are not the app's keys while a
+        # field has focus); every other key stays with the app's bindings. Textual names no
+        # character for the keys "minus" and "plus": they are named here.
+        return self._typed(character or {"minus": "-", "plus": "+"}.get(key))
 
     async def _on_key(self, event) -> None:
         if event.is_printable and not self._typed(event.character):
@@ -122,12 +125,49 @@ class HyperField(Horizontal):
                 self.input.value = show_value(value)
 
 
+class HyperToggle(Checkbox):
+    """A true/false setting; enter or a click toggles it, escape leaves it."""
+
+    BINDINGS = [Binding("escape", "leave", "leave field", show=False)]
+
+    def __init__(self, name: str, spec: ParamSpec, value: Any) -> None:
+        super().__init__("", bool(value), compact=True, id=f"hp-{name}", tooltip=f"{spec.doc}\n{spec.describe()}")
+        self.param = name
+        self.spec = spec
+
+    def action_leave(self) -> None:
+        self.screen.set_focus(None)
+
+
+class ToggleField(Horizontal):
+    DEFAULT_CSS = """
+    ToggleField { height: 1; }
+    ToggleField > Label { width: 13; color: $text-muted; }
+    ToggleField > HyperToggle { width: auto; }
+    """
+
+    def __init__(self, name: str, spec: ParamSpec, value: Any) -> None:
+        super().__init__()
+        self.param, self.spec = name, spec
+        self.input = HyperToggle(name, spec, value)
+
+    def compose(self) -> ComposeResult:
+        yield Label(label_for(self.param))
+        yield self.input
+
+    def show(self, value: Any) -> None:
+        if bool(value) != self.input.value:
+            with self.input.prevent(Checkbox.Changed):  # the setting itself, not someone toggling it
+                self.input.value = bool(value)
+
+
 class AgentPanel(Vertical):
     """Algorithm chooser and hyperparameters of the session it was built for."""
 
     DEFAULT_CSS = """
     AgentPanel { height: auto; }
     AgentPanel > #algo { width: 1fr; margin-bottom: 1; }
+    AgentPanel > #rule { color: $text-muted; height: auto; margin-bottom: 1; }
     AgentPanel > #hp-error { color: $error; height: auto; display: none; }
     AgentPanel > #hp-error.-shown { display: block; }
     """
@@ -138,15 +178,20 @@ class AgentPanel(Vertical):
             self.algo = algo
 
     def __init__(self, algo: str, algorithms: list[str], specs: Mapping[str, ParamSpec],
-                 values: Mapping[str, Any], **kwargs: Any) -> None:
+                 values: Mapping[str, Any], update_rule: str = "", **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.algo = algo
+        self.update_rule = update_rule
         self.algorithms = algorithms
-        self.fields = {name: HyperField(name, spec, values.get(name)) for name, spec in specs.items()
-                       if spec.live and spec.type in (int, float) and not spec.choices}
+        self.fields: dict[str, HyperField | ToggleField] = {}
+        for name, spec in specs.items():
+            if spec.live and not spec.choices and spec.type in (int, float, bool):
+                kind = ToggleField if spec.type is bool else HyperField
+                self.fields[name] = kind(name, spec, values.get(name))
 
     def compose(self) -> ComposeResult:
         yield Select([(a, a) for a in self.algorithms], value=self.algo, allow_blank=False, compact=True, id="algo")
+        yield Static(self.update_rule, id="rule", markup=False)
         yield from self.fields.values()
         yield Static("", id="hp-error")
 

@@ -12,6 +12,8 @@ from typing import Any, Sequence
 
 from textual_plotext import PlotextPlot
 
+from rlplay.tui.widgets.plot_range import padded_range
+
 MAX_MARKERS = 8  # the latest few; more would hide the curve
 TITLE = "Returns"
 EVAL_COLOUR = (200, 80, 220)  # magenta: apart from the return (blue), its mean (green) and the markers (orange)
@@ -84,6 +86,9 @@ class RewardPlot(PlotextPlot):
             xs, ys = thin(eval_episodes, eval_means, max(self.size.width, 20))
             plt.scatter(xs, ys, marker=EVAL_MARKER, color=EVAL_COLOUR)
         if episodes:
+            shown = [*means, *eval_means, *([self.solved] if self.solved is not None else [])]
+            # Title, frame, ticks and label take about 5 of the rows; the canvas has the rest.
+            plt.ylim(*padded_range(shown, rows=self.size.height - 5))  # type: ignore[misc]  # there are episodes
             if self.solved is not None:
                 plt.hline(self.solved, "green")
             for episode, _label in markers[-MAX_MARKERS:]:

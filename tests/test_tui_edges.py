@@ -1,0 +1,146 @@
+"""What a newcomer meets at 80 × 24 and in the agent panel: the footer, fields, dialogs, the plot."""
+
+from __future__ import annotations
+
+import io
+import re
+
+import pytest
+from rich.console import Console
+
+from rlplay.core import agents
+from rlplay.core.scenes import bundled_names, load_scene
+from rlplay.tui.widgets.plot_range import padded_range
+from tui_support import make_app, sync
+
+SMALL = (80, 24)
+
+
+def screen_text(app) -> str:
+    """The screen as plain text, as a terminal of the app's size would show it."""
+    width, height = app.size
+    console = Console(width=width, height=height, file=io.StringIO(), force_terminal=True, color_system=None,
+                      record=True, legacy_windows=False, safe_box=False)
+    console.print(app.screen._compositor.render_update(full=True, screen_stack=app._background_screens))
+    return console.export_text()
+
+
+@sync
+async def test_help_and_quit_are_in_the_footer_at_80_columns():
+    app = make_app("gridworld")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.pause()
+        footer = screen_text(app).splitlines()[-1]
+        assert "? help" in footer and "q quit" in footer and "space train/pause" in footer
+
+
+@sync
+async def test_a_field_takes_scientific_notation_and_e_minus_stay_out_of_the_app():
+    app = make_app("gridworld")
+    async with app.run_test(size=SMALL) as pilot:
+        speed = app.speed
+        field = app.screen.query_one("#hp-alpha")
+        field.focus()
+        await pilot.press("end", *["backspace"] * 8, "1", "e", "-", "3", "enter")
+        await app.settle()
+        assert app.session.agent.config.alpha == 0.001
+        assert field.value == "0.001"
+        assert app.session.total_steps == 0 and app.speed == speed  # e and - were typed, not run
+        await pilot.press("escape", "e")  # out of the field, e is the episode key again
+        await app.settle()
+        assert app.session.stats.episodes == 1
+
+
+@pytest.mark.skipif("dqn" not in agents.ALGORITHMS, reason="the deep agents are not in this build")
+@pytest.mark.parametrize("scene,algo,name", [("cartpole", "dqn", "double_dqn"),
+                                             ("cartpole", "reinforce", "normalize_returns")])
+@sync
+async def test_true_false_settings_toggle_in_the_panel(scene, algo, name):
+    app = make_app(scene, algo=algo)
+    async with app.run_test(size=(120, 36)) as pilot:
+        before = getattr(app.session.agent.config, name)
+        toggle = app.screen.query_one(f"#hp-{name}")
+        assert toggle.value == before
+        toggle.focus()
+        await pilot.press("enter")
+        await app.settle()
+        assert getattr(app.session.agent.config, name) is (not before)
+        assert any(label == f"{name}={not before}" for _, label in app.session.snapshot.markers)
+        await pilot.press("enter")
+        await app.settle()
+        assert getattr(app.session.agent.config, name) is before
+        assert toggle.value == before
+
+
+@sync
+async def test_help_screen_at_80_columns_keeps_each_key_on_its_line_and_shows_the_update_rule():
+    app = make_app("gridworld")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.press("question_mark")
+        await pilot.pause()
+        text = screen_text(app)
+        assert "[ ]  nudge the focused field down/up" in text
+        assert "escape  leave a field" in text
+        assert "q-learning  " + agents.agent_class("q-learning").update_rule in text
+
+
+@sync
+async def test_scene_picker_at_80_columns_never_runs_a_name_into_its_title():
+    app = make_app("gridworld")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.press("c")
+        await pilot.pause()
+        text = screen_text(app)
+        shown = [name for name in bundled_names() if re.search(rf"▊ {re.escape(name)} ", text)]
+        assert "cartpole-reinforce" in shown
+        for name in shown:  # at least two spaces between a name and its title, whatever its length
+            assert re.search(rf"▊ {re.escape(name)}  +{re.escape(load_scene(name).title[:12])}", text), name
+
+
+@pytest.mark.parametrize("algo", list(agents.ALGORITHMS))
+def test_every_algorithm_states_its_update_rule_in_one_line(algo):
+    rule = agents.agent_class(algo).update_rule
+    assert rule and "\n" not in rule and len(rule) <= 90
+    assert "←" in rule or "=" in rule  # a formula, not a description
+
+
+def test_update_rule_shows_under_the_algorithm_on_a_wide_terminal():
+    # 80 columns have no room for it in the panel (the help screen has it); 120 do.
+    async def run(size):
+        app = make_app("cliff")
+        async with app.run_test(size=size) as pilot:
+            await pilot.pause()
+            return screen_text(app)
+
+    import asyncio
+
+    wide, small = asyncio.run(run((120, 36))), asyncio.run(run(SMALL))
+    rule = agents.agent_class("sarsa").update_rule
+    assert rule[:30] in wide and rule[:30] not in small
+
+
+def test_plot_range_holds_its_data_with_a_margin():
+    low, high = padded_range([-600.0, -600.0, -600.0], rows=10)
+    assert low < -600 < high and high - (-600) == pytest.approx(-600 - low)  # a flat line in the middle
+    low, high = padded_range([-100.0, -13.0, -50.0], rows=10)
+    assert low <= -100 - 87 / 8 and high >= -13 + 87 / 8  # at least a row of the 8 the data gets
+    low, high = padded_range([0.0, 0.0])
+    assert low == -high and high > 0  # all zero: still a range, 0 in the middle
+    assert padded_range([]) is None and padded_range([float("nan")]) is None
+
+
+@sync
+async def test_equal_returns_and_the_solved_line_sit_inside_the_plot_not_on_its_edge():
+    app = make_app("gridworld")  # solved at -8
+    async with app.run_test(size=SMALL) as pilot:
+        plot = app.screen.query_one("#plot")
+        plot.show(((1, 2, 3), (-100.0, -100.0, -100.0)), ())  # three episodes cut at the step limit
+        await pilot.pause()
+        rows = plot.render().plain.splitlines()
+        top = next(i for i, row in enumerate(rows) if "┌" in row)
+        bottom = next(i for i, row in enumerate(rows) if "└" in row)
+        canvas = rows[top + 1:bottom]
+        line = [i for i, row in enumerate(canvas) if "⠤" in row or "⣀" in row or "⠉" in row]
+        solved = [i for i, row in enumerate(canvas) if row.rstrip().endswith("┤") and "──" in row]
+        assert line and solved and 0 < solved[0] < line[0] < len(canvas) - 1
+        assert canvas[line[0]].lstrip().startswith("-100")  # the axis has the returns' own value
