@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import copy
 import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from gymnasium.utils.env_match import check_environments_match
+from gymnasium.wrappers import TransformReward
 
 import rlplay  # noqa: F401  (registers rlplay/GridWorld-v0)
 from rlplay.core.envs import GridWorld
@@ -104,17 +105,15 @@ def test_time_limit_and_start_state_match_gymnasium(scene, gym_id):
 
 @pytest.mark.parametrize("scene,gym_id", CLASSICS)
 def test_sampled_rollouts_match_gymnasium(scene, gym_id):
-    # Same random stream, same actions: the same trajectories, slips included (both draw one uniform
-    # per slippery step and pick the first outcome whose cumulative probability exceeds it).
-    # FrozenLake's reset draws its start state from the stream and ours does not, so ours gets a copy
-    # of gymnasium's generator after each reset; the cliff needs no draws at all.
+    # Same seed, same actions: the same trajectories, slips included, with nothing copied between the
+    # two: both draw the start from the generator at reset, then one uniform per slippery step and
+    # pick the first outcome whose cumulative probability exceeds it. The cliff needs no draws at all.
     ours, theirs = GridWorld(scene), gym.make(gym_id)
     actions = np.random.default_rng(7).integers(4, size=5000)
     k, episodes, steps = 0, 0, 0
     while k < len(actions) and episodes < 200:
         seed = 100 + episodes
         assert ours.reset(seed=seed)[0] == theirs.reset(seed=seed)[0]
-        ours.np_random = copy.deepcopy(theirs.unwrapped.np_random)
         for _ in range(1000):
             a = int(actions[k % len(actions)])
             k += 1
@@ -129,6 +128,39 @@ def test_sampled_rollouts_match_gymnasium(scene, gym_id):
         episodes += 1
     assert steps > 500
     theirs.close()
+
+
+@pytest.mark.parametrize("scene,gym_id", CLASSICS)
+def test_gymnasium_finds_the_same_trajectories_for_the_same_seed(scene, gym_id):
+    # gymnasium's own check, on the registered id: same seed, same sampled actions, every step and
+    # reset compared. Its envs' rewards are ints here and ours floats: compared as numbers. The
+    # probability in info differs in the last bit (1 − 2/3 against 1/3): keys compared.
+    ours = gym.make("rlplay/GridWorld-v0", scene=scene)
+    theirs = TransformReward(gym.make(gym_id), float)
+    for seed in range(4):
+        check_environments_match(ours, theirs, num_steps=1500, seed=seed, info_comparison="keys-equivalence")
+    ours.close()
+    theirs.close()
+
+
+@pytest.mark.parametrize("scene,gym_id", CLASSICS)
+def test_spec_reports_the_step_limit_as_gymnasium_does(scene, gym_id):
+    env = gym.make("rlplay/GridWorld-v0", scene=scene)
+    assert env.spec.max_episode_steps == gym.make(gym_id).spec.max_episode_steps == load_scene(scene).max_steps
+    env.close()
+
+
+@pytest.mark.parametrize("scene", GRID_SCENES)
+def test_every_grid_scene_reports_its_own_step_limit(scene):
+    env = gym.make("rlplay/GridWorld-v0", scene=scene)
+    assert env.spec.max_episode_steps == load_scene(scene).max_steps
+    assert env.spec.id == "rlplay/GridWorld-v0" and env.spec.kwargs["scene"] == scene
+    # A spec re-made by gymnasium keeps the limit, and the env still cuts at the same step.
+    again = gym.make(env.spec)
+    assert again.spec.max_episode_steps == load_scene(scene).max_steps
+    env.close()
+    again.close()
+    assert GridWorld(scene).spec is None  # built directly, not by gymnasium.make: no spec, as for any env
 
 
 def test_cliff_is_deterministic_and_the_cliff_sends_back_to_start():

@@ -13,11 +13,13 @@ the four diagonals, and optionally a ninth action that stays put.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
 from rlplay.core.scenes import STEPS, GridSpec, Scene, load_scene
 
@@ -97,6 +99,9 @@ class GridWorld(gym.Env):
     # --- gymnasium API ---------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        # The start is drawn as FrozenLake-v1's reset draws it (one uniform, the first start cell whose
+        # cumulative probability exceeds it; there is one start), so the same seed gives the same stream.
+        self.np_random.random()
         self.s = self.start_state
         self.elapsed = 0
         self.last_action = None
@@ -130,6 +135,19 @@ class GridWorld(gym.Env):
                 chars[s % self.ncols] = "A"
             lines.append("".join(chars))
         return "\n".join(lines) + "\n"
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        """What ``gymnasium.make`` recorded, with the scene's step limit as ``max_episode_steps``
+        (the env cuts episodes itself; wrappers, loggers and SB3's Monitor read the limit here)."""
+        spec = self.__dict__.get("_spec")
+        if spec is not None and spec.max_episode_steps != self.max_steps:
+            spec = dataclasses.replace(spec, max_episode_steps=self.max_steps)
+        return spec
+
+    @spec.setter
+    def spec(self, spec: EnvSpec | None) -> None:
+        self._spec = spec
 
     # --- helpers for agents and views ------------------------------------------------------
     def position(self, state: int) -> tuple[int, int]:
