@@ -144,3 +144,24 @@ async def test_equal_returns_and_the_solved_line_sit_inside_the_plot_not_on_its_
         solved = [i for i, row in enumerate(canvas) if row.rstrip().endswith("┤") and "──" in row]
         assert line and solved and 0 < solved[0] < line[0] < len(canvas) - 1
         assert canvas[line[0]].lstrip().startswith("-100")  # the axis has the returns' own value
+
+
+@sync
+async def test_grid_colours_follow_the_theme():
+    app = make_app("cliff")
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.pause()
+        grid = app.screen.query_one("#grid")
+
+        def cell_background(row: int, col: int) -> str:
+            segments = [s for s in grid.render_line(row) if s.text.strip() or s.style.bgcolor]
+            return segments[col].style.bgcolor.triplet.hex
+
+        dark_floor, dark_goal = cell_background(0, 0), cell_background(3, 11)
+        assert dark_floor == app.get_css_variables()["panel"].lower()
+        assert dark_goal == app.get_css_variables()["success"].lower()
+        app.theme = "textual-light"
+        await pilot.pause()
+        await pilot.pause()
+        light = app.get_css_variables()
+        assert cell_background(0, 0) == light["panel"].lower() != dark_floor  # light grid on a light theme

@@ -16,7 +16,8 @@ from textual.reactive import reactive
 from textual.widget import Widget
 
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.tui.widgets.palette import fmt, scale_styles, value_colour
+from rlplay.tui.widgets.palette import DEFAULT_SCALE, fmt, scale_styles, value_colour
+from rlplay.tui.widgets.theme_colours import GridColours, grid_colours
 
 ARROWS = {"up": "↑", "right": "→", "down": "↓", "left": "←",
           "up-right": "↗", "down-right": "↘", "down-left": "↙", "up-left": "↖", "stay": "○"}
@@ -60,6 +61,15 @@ class GridView(Widget):
         self._trail: frozenset[int] = frozenset()
         self._known: frozenset[int] | None = None  # the states the agent's model knows, if it has one
         self._legend_size: list[int] = []
+        self.colours = GridColours(FIXED, WALL, PLAIN, AGENT, TRAIL, ARROW, DEFAULT_SCALE)
+
+    def on_mount(self) -> None:
+        self._theme_changed()
+        self.app.theme_changed_signal.subscribe(self, lambda _theme: self._theme_changed())
+
+    def _theme_changed(self) -> None:
+        self.colours = grid_colours(self.app.get_css_variables())
+        self.refresh()
 
     def show(self, snap: Any) -> None:
         view = snap.view
@@ -112,6 +122,7 @@ class GridView(Widget):
         ncols = self.env.ncols
         low, high = self._range()
         tint = self.show_values and self._values is not None and high > low
+        FIXED, WALL, PLAIN, AGENT, TRAIL, ARROW, scale = self.colours  # the theme's
         text = Text(no_wrap=True, overflow="crop")
         for s, kind in enumerate(self.kinds if w != NUMBER_WIDTH else ()):
             if s and s % ncols == 0:
@@ -123,7 +134,7 @@ class GridView(Widget):
             if style is None and self._known is not None and s not in self._known:
                 style = UNMODELLED
             if style is None:
-                style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
+                style = Style(bgcolor=value_colour(float(self._values[s]), low, high, scale)) if tint else PLAIN
             glyph = GLYPHS[kind]
             if s == self._agent:
                 glyph, style = "●", style + AGENT
@@ -197,7 +208,7 @@ class GridView(Widget):
         low, high = self._range()
         if self.show_values and self._values is not None and high > low:
             scale.append(f"{fmt(low)} ", "dim")
-            for style in scale_styles(low, high, 6):
+            for style in scale_styles(low, high, 6, self.colours.scale):
                 scale.append(" ", style)
             scale.append(f" {fmt(high)}", "dim")
         else:
@@ -209,6 +220,7 @@ class GridView(Widget):
 
     def _legend_line(self, w: int) -> Text:
         present = set(self.kinds)
+        FIXED, WALL, AGENT = self.colours.fixed, self.colours.wall, self.colours.agent  # the theme's
         line = Text(no_wrap=True, overflow="crop")
         line.append("●", AGENT)
         line.append(" agent ", "dim")

@@ -15,17 +15,23 @@ def _mix(a: tuple[int, int, int], b: tuple[int, int, int], t: float) -> Color:
     return Color.from_rgb(*(round(x + (y - x) * t) for x, y in zip(a, b)))
 
 
-def value_colour(value: float, low: float, high: float) -> Color:
-    """Colour of ``value`` on a scale from ``low`` (red) to ``high`` (green)."""
+Scale = tuple[tuple[int, int, int], tuple[int, int, int], tuple[int, int, int]]
+DEFAULT_SCALE: Scale = (_LOW, _MID, _HIGH)
+
+
+def value_colour(value: float, low: float, high: float, scale: Scale = DEFAULT_SCALE) -> Color:
+    """Colour of ``value`` on a scale from ``low`` (red) to ``high`` (green); ``scale``: the three
+    colours (low, middle, high), the theme's where there is one."""
+    bottom, mid, top = scale
     if high - low < 1e-12:
-        return _mix(_MID, _MID, 0.0)
+        return _mix(mid, mid, 0.0)
     t = min(max((value - low) / (high - low), 0.0), 1.0)
-    return _mix(_LOW, _MID, t * 2) if t < 0.5 else _mix(_MID, _HIGH, t * 2 - 1)
+    return _mix(bottom, mid, t * 2) if t < 0.5 else _mix(mid, top, t * 2 - 1)
 
 
-def scale_styles(low: float, high: float, n: int) -> list[Style]:
+def scale_styles(low: float, high: float, n: int, scale: Scale = DEFAULT_SCALE) -> list[Style]:
     """``n`` background styles from low to high, for a legend bar."""
-    return [Style(bgcolor=value_colour(low + (high - low) * i / max(n - 1, 1), low, high)) for i in range(n)]
+    return [Style(bgcolor=value_colour(low + (high - low) * i / max(n - 1, 1), low, high, scale)) for i in range(n)]
 
 
 def fmt(x: float | None, width: int = 0) -> str:
