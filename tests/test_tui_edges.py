@@ -165,3 +165,38 @@ async def test_grid_colours_follow_the_theme():
         await pilot.pause()
         light = app.get_css_variables()
         assert cell_background(0, 0) == light["panel"].lower() != dark_floor  # light grid on a light theme
+
+
+@sync
+async def test_cartpole_pole_is_drawn_at_its_angle_between_the_limits():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    app = make_app("cartpole-tabular")
+    async with app.run_test(size=(120, 36)) as pilot:
+        view = app.screen.query_one("#cartpole")
+
+        def picture(theta: float) -> list[str]:
+            view.show(SimpleNamespace(extra={"raw_obs": np.array([0.0, 0.0, theta, 0.0])}, obs=None))
+            return view.render().plain.splitlines()
+
+        def pole_columns(rows: list[str]) -> list[int]:
+            """Per braille row from the top, the columns of full-ish pole cells (3+ dots)."""
+            cart = next(i for i, row in enumerate(rows) if "█████" in row)
+            out = []
+            for row in rows[1:cart]:
+                cols = [c for c, ch in enumerate(row) if 0x2800 < ord(ch) <= 0x28FF and bin(ord(ch) - 0x2800).count("1") >= 3]
+                out.append(sum(cols) / len(cols) if cols else None)
+            return out
+
+        upright, right, left = picture(0.0), picture(0.15), picture(-0.15)
+        assert "ends: |θ| > 12°" in upright[0] and "|x| > 2.4" in upright[0]
+        centre = upright[-3].index("█████") + 2
+        assert all(c is not None and abs(c - centre) <= 0.5 for c in pole_columns(upright))
+        top_right, top_left = pole_columns(right)[0], pole_columns(left)[0]
+        assert top_right > centre + 1 and top_left < centre - 1  # leans the way θ says, by about as much
+        assert abs((top_right - centre) - (centre - top_left)) <= 1
+        # The ±12° limit lines: sparse dots on both sides of the upright pole, in the top rows.
+        sparse = [c for c, ch in enumerate(upright[1]) if 0x2800 < ord(ch) <= 0x28FF and c != centre]
+        assert any(c < centre for c in sparse) and any(c > centre for c in sparse)

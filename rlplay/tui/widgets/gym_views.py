@@ -11,9 +11,11 @@ import numpy as np
 from rich.text import Text
 from textual.widget import Widget
 
+from rlplay.tui.widgets.braille import Braille
 from rlplay.tui.widgets.palette import fmt
 
 X_LIMIT = 2.4  # CartPole ends when |x| passes this
+THETA_LIMIT = math.radians(12)  # or when |θ| passes this
 POLE_CELLS = 7  # pole length in rows (a cell is about twice as tall as it is wide)
 SMALL_POLE_CELLS = 4  # in terminals under 30 rows
 
@@ -68,14 +70,23 @@ class CartPoleView(Widget):
             if 0 <= c < width:
                 canvas[cart_row][c] = "█"
                 styles[(cart_row, c)] = "bold rgb(120,170,255)"
-        # The pole: from the cart's top, at angle θ from vertical (positive leans right).
-        for i in range(1, pole_cells * 4 + 1):
-            r = i / 4
-            row = cart_row - 1 - round(r * math.cos(theta)) + 0
-            col = centre + round(2 * r * math.sin(theta))  # ×2: cells are twice as tall as wide
-            if 0 <= row < cart_row and 0 <= col < width:
-                canvas[row][col] = "●" if i == pole_cells * 4 else "█"
-                styles[(row, col)] = "bold rgb(255,200,80)"
+        # The pole in braille, from the cart's top at its angle θ (positive leans right), over dotted
+        # lines at ±12°, where the episode ends (as it does when the cart passes a ┴).
+        pole = Braille(width, cart_row)
+        pivot_x, pivot_y, length = 2 * centre + 0.5, 4 * cart_row - 1, 4 * pole_cells - 1
+        for side in (-1, 1):
+            pole.ray(pivot_x, pivot_y, side * THETA_LIMIT, length, "red", every=3)
+        for dx in (-0.5, 0.5):  # two dots wide: the centre cell's column when upright
+            pole.ray(pivot_x + dx, pivot_y, theta, length, "bold rgb(255,200,80)")
+        for r in range(cart_row):
+            for c in range(width):
+                if (ch := pole.cell(r, c)) is not None:
+                    canvas[r][c], styles[(r, c)] = ch, pole.styles[r][c]
+        limits = "ends: |θ| > 12° ⋰ or |x| > 2.4 ┴"
+        if len(limits) + 2 <= width:
+            for i, ch in enumerate(limits):
+                if canvas[0][i + 1] == " ":
+                    canvas[0][i + 1], styles[(0, i + 1)] = ch, "dim"
         text = Text(no_wrap=True, overflow="crop")
         for r, line in enumerate(canvas):
             for c, ch in enumerate(line):
