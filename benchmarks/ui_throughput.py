@@ -8,10 +8,16 @@ are installed), measured in the same run and interleaved so machine noise hits b
     (target < 100 ms);
   * quitting: `q` during full-speed training until the training loop has returned;
   * memory: RSS before and after a long tabular run in the app (--long-steps), and its peak;
-  * start-up: `rlplay` in tmux until the grid is on screen (target < 500 ms).
-Prints medians of --repeats.
+  * start-up: `rlplay` in tmux until the grid is on screen (target <= 300 ms), against a bare
+    Textual app drawing one line (the floor: Python and Textual starting) measured in the same run,
+    and, with --before DIR, against another copy of rlplay (the code before a change), interleaved.
+Prints medians of --repeats (--first-frame-repeats for the start-up).
 
     python benchmarks/ui_throughput.py [--seconds 4] [--repeats 3] [--long-steps 10000000]
+    python benchmarks/ui_throughput.py --first-frame-only --first-frame-repeats 15 [--before DIR]
+
+DIR holds an `rlplay` package with its scenes, e.g. the main branch's:
+    mkdir -p /tmp/before && git archive main rlplay scenes | tar -x -C /tmp/before && mv /tmp/before/scenes /tmp/before/rlplay/
 """
 
 from __future__ import annotations
@@ -141,24 +147,71 @@ async def long_run(scene: str, algo: str, steps: int) -> dict[str, float]:
             "seconds": elapsed, "episodes": episodes}
 
 
-def first_frame(repeats: int) -> list[float]:
-    """Seconds from starting `rlplay` in a real terminal (tmux) until its grid is on screen."""
+BARE_APP = """
+from textual.app import App
+from textual.widgets import Static
+class Bare(App):
+    def compose(self):
+        yield Static("● agent")
+Bare().run()
+"""
+
+
+def _until_on_screen(command: list[str], env: dict[str, str], socket: str) -> float | None:
+    """Seconds from starting ``command`` in a fresh tmux window until "● agent" is on its screen."""
+    t0 = time.perf_counter()
+    subprocess.run(["tmux", "-L", socket, "new-session", "-d", "-s", "b", "-x", "120", "-y", "36",
+                    *[f"-e{k}={v}" for k, v in env.items()], *command], check=True)
+    took = None
+    while time.perf_counter() - t0 < 10:
+        screen = subprocess.run(["tmux", "-L", socket, "capture-pane", "-p", "-t", "b"],
+                                capture_output=True, text=True).stdout
+        if "● agent" in screen:
+            took = time.perf_counter() - t0
+            break
+        time.sleep(0.005)
+    subprocess.run(["tmux", "-L", socket, "kill-server"], capture_output=True)
+    time.sleep(0.3)
+    return took
+
+
+def first_frame(repeats: int, before: str | None = None) -> dict[str, list[float]]:
+    """Seconds from starting `rlplay` in a real terminal (tmux) until its grid is on screen; the bare
+    Textual app (and the code in ``before``) in turn with it, so machine noise hits all alike."""
+    import compileall
+
+    import rlplay
+
     exe = os.path.join(os.path.dirname(sys.executable), "rlplay")
     socket = f"rlplay-bench-{os.getpid()}"
-    times = []
+    cases = {"rlplay": ([exe], {}), "bare Textual app": ([sys.executable, "-c", BARE_APP], {})}
+    if before:
+        cases["rlplay before"] = ([exe], {"PYTHONPATH": os.path.abspath(before)})
+    # Bytecode first, as `pip install` leaves it: with PYTHONDONTWRITEBYTECODE set, or in a fresh
+    # checkout, every start would otherwise compile each rlplay module again (tens of ms).
+    for package in [os.path.dirname(rlplay.__file__)] + ([os.path.join(before, "rlplay")] if before else []):
+        compileall.compile_dir(package, quiet=1)
+    times: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        subprocess.run(["tmux", "-L", socket, "new-session", "-d", "-s", "b", "-x", "120", "-y", "36", exe], check=True)
-        while time.perf_counter() - t0 < 10:
-            screen = subprocess.run(["tmux", "-L", socket, "capture-pane", "-p", "-t", "b"],
-                                    capture_output=True, text=True).stdout
-            if "● agent" in screen:
-                times.append(time.perf_counter() - t0)
-                break
-            time.sleep(0.005)
-        subprocess.run(["tmux", "-L", socket, "kill-server"], capture_output=True)
-        time.sleep(0.3)
+        for name, (command, env) in cases.items():
+            took = _until_on_screen(command, env, socket)
+            if took is not None:
+                times[name].append(took)
     return times
+
+
+def report_first_frame(times: dict[str, list[float]]) -> None:
+    ms = {name: 1000 * statistics.median(t) for name, t in times.items() if t}
+    spread = {name: (1000 * min(t), 1000 * max(t)) for name, t in times.items() if t}
+    print(f"\n`rlplay` to first frame in tmux (medians of {len(times['rlplay'])}; range in brackets):")
+    for name in times:
+        if name in ms:
+            print(f"  {name:<18} {ms[name]:6.0f} ms  [{spread[name][0]:.0f}–{spread[name][1]:.0f}]")
+    if "rlplay" in ms:
+        print(f"  target <= 300 ms;  rlplay / bare Textual app {ms['rlplay'] / ms['bare Textual app']:.2f}", end="")
+        if "rlplay before" in ms:
+            print(f";  rlplay / rlplay before {ms['rlplay'] / ms['rlplay before']:.2f}", end="")
+        print()
 
 
 def main() -> None:
@@ -167,7 +220,15 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--long-steps", type=int, default=10_000_000)
     p.add_argument("--verbose", action="store_true", help="print every run, not only the medians")
+    p.add_argument("--first-frame-only", action="store_true", help="measure only the start-up")
+    p.add_argument("--first-frame-repeats", type=int, default=9)
+    p.add_argument("--before", metavar="DIR", help="also time the rlplay package in DIR (see above)")
     args = p.parse_args()
+    has_tmux = shutil.which("tmux") and os.path.exists(os.path.join(os.path.dirname(sys.executable), "rlplay"))
+    if args.first_frame_only:
+        if has_tmux:
+            report_first_frame(first_frame(args.first_frame_repeats, args.before))
+        return
 
     if args.long_steps:
         mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
@@ -194,11 +255,8 @@ def main() -> None:
         print(f"  redraws                    {med['redraws_per_second']:>10.1f} /s       p95 interval {med['p95_redraw_ms']:.0f} ms")
         print(f"  key press -> action        {med['key_ms']:>10.1f} ms (median; worst {med['key_max_ms']:.1f} ms; target < 100 ms)")
         print(f"  q -> training stopped      {med['quit_ms']:>10.1f} ms")
-    if shutil.which("tmux") and os.path.exists(os.path.join(os.path.dirname(sys.executable), "rlplay")):
-        starts = first_frame(args.repeats)
-        if starts:
-            print(f"\n`rlplay` to first frame in tmux: median {1000 * statistics.median(starts):.0f} ms of {len(starts)} (target < 500 ms)")
-
+    if has_tmux:
+        report_first_frame(first_frame(args.first_frame_repeats, args.before))
 
 if __name__ == "__main__":
     main()

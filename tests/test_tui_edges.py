@@ -32,6 +32,13 @@ async def test_help_and_quit_are_in_the_footer_at_80_columns():
         await pilot.pause()
         footer = screen_text(app).splitlines()[-1]
         assert "? help" in footer and "q quit" in footer and "space train/pause" in footer
+        assert footer.rstrip().endswith("^p palette")
+        from rlplay.tui.screens.dialogs import HelpScreen
+        from rlplay.tui.widgets.key_bar import KeyBar
+
+        await pilot.click(KeyBar, offset=(footer.index("? help") + 2, 0))  # the keys are buttons too
+        await pilot.pause()
+        assert isinstance(app.screen, HelpScreen)
 
 
 @sync
@@ -133,10 +140,12 @@ def test_plot_range_holds_its_data_with_a_margin():
 async def test_equal_returns_and_the_solved_line_sit_inside_the_plot_not_on_its_edge():
     app = make_app("gridworld")  # solved at -8
     async with app.run_test(size=SMALL) as pilot:
-        plot = app.screen.query_one("#plot")
-        plot.show(((1, 2, 3), (-100.0, -100.0, -100.0)), ())  # three episodes cut at the step limit
+        slot = app.screen.query_one("#plot")
+        assert slot.plot is None and "no episode finished yet" in screen_text(app)  # no plotext yet
+        slot.show(((1, 2, 3), (-100.0, -100.0, -100.0)), ())  # three episodes cut at the step limit
         await pilot.pause()
-        rows = plot.render().plain.splitlines()
+        await pilot.pause()
+        rows = slot.plot.render().plain.splitlines()
         top = next(i for i, row in enumerate(rows) if "┌" in row)
         bottom = next(i for i, row in enumerate(rows) if "└" in row)
         canvas = rows[top + 1:bottom]
@@ -200,3 +209,15 @@ async def test_cartpole_pole_is_drawn_at_its_angle_between_the_limits():
         # The ±12° limit lines: sparse dots on both sides of the upright pole, in the top rows.
         sparse = [c for c, ch in enumerate(upright[1]) if 0x2800 < ord(ch) <= 0x28FF and c != centre]
         assert any(c < centre for c in sparse) and any(c > centre for c in sparse)
+
+
+@sync
+async def test_the_algorithm_chooser_lists_every_fitting_algorithm_once_the_screen_is_up():
+    app = make_app("gridworld")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.pause()
+        await pilot.pause()
+        select = app.screen.query_one("#algo")
+        listed = [str(option[1]) for option in select._options]  # noqa: SLF001
+        assert listed == app.algorithms_for(app.session.scene) and "value-iteration" in listed
+        assert select.value == "q-learning"

@@ -6,6 +6,7 @@ from rlplay.core.evaluation import CHECKPOINT
 from rlplay.core.session import Session
 from rlplay.tui.engine import Job
 from rlplay.tui.screens.dialogs import PathPrompt
+from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.reward_plot import EVAL_MARKER, RewardPlot
 from tui_support import grid_scene, make_app, sync, wait_for, wait_for_session
 
@@ -46,10 +47,12 @@ async def save_as(pilot, path) -> None:
 async def test_training_draws_the_evaluations_and_says_when_it_was_solved():
     app = make_app(grid_scene(eval_every=200), speed=3000)
     async with app.run_test(size=SIZE) as pilot:
-        plot = app.screen.query_one(RewardPlot)
-        drawn = record_scatter(plot)
-        assert "eval" not in status(app) and plot.border_title == "Returns"
+        slot = app.screen.query_one(ReturnsSlot)
+        assert "eval" not in status(app) and slot.border_title == "Returns" and slot.plot is None
         await pilot.press("space")
+        await wait_for(pilot, lambda: slot.plot is not None)  # the plot comes with the first episode
+        plot = slot.plot
+        drawn = record_scatter(plot)
         await wait_for(pilot, lambda: app.session.snapshot.solved_at_steps is not None)
         await pilot.press("space")
         await app.settle()
@@ -57,7 +60,7 @@ async def test_training_draws_the_evaluations_and_says_when_it_was_solved():
         episodes, means = snap.evaluations
         assert len(episodes) >= 5 and snap.solved_at_steps == 1000  # seeded: the 5th evaluation solves it
         assert drawn[-1] == (list(episodes), list(means))  # the whole series, on the episode axis
-        assert "greedy eval" in plot.border_title
+        assert "greedy eval" in plot.border_title and slot.border_title == plot.border_title
         line = status(app)
         assert "solved at 1,000" in line
         assert "eval -8.00 · best -8.00" in line and "s saves: current agent" in line
@@ -67,6 +70,9 @@ async def test_training_draws_the_evaluations_and_says_when_it_was_solved():
 async def test_many_evaluations_are_thinned_to_the_plot_width():
     app = make_app(grid_scene())
     async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        slot = app.screen.query_one(ReturnsSlot)
+        slot.show(((1,), (0.0,)), ())  # a first episode: the plot is made
         await pilot.pause()
         plot = app.screen.query_one(RewardPlot)
         drawn = record_scatter(plot)

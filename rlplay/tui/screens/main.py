@@ -18,7 +18,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical
 from textual.css.query import NoMatches
 from textual.screen import Screen
-from textual.widgets import Footer, Header
+from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
@@ -28,8 +28,9 @@ from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, 
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView, tuple_text
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.inspector import StepInspector
+from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
-from rlplay.tui.widgets.reward_plot import RewardPlot
+from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
@@ -85,7 +86,7 @@ class MainScreen(Screen):
         _key("space", "toggle_training", "train/pause"),
         _key("n", "hand_step", "step"),
         _key("e", "hand_episode", "episode"),
-        # Help and quit early: the footer is cut at the right on narrow terminals (80 columns).
+        # Help and quit early: the footer (KeyBar) is cut at the right on narrow terminals.
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
         _key("u", "policy_update", "policy update"),  # policy iteration only (check_action)
@@ -114,6 +115,7 @@ class MainScreen(Screen):
         self._last_plot = 0.0
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
+        self._listed = False  # whether the algorithm chooser has been given every algorithm
 
     @property
     def rl_app(self) -> AppControls:
@@ -126,6 +128,7 @@ class MainScreen(Screen):
         self._version = -1
         scene, env = session.scene, session.env
         labeller = state_labeller(session)
+        self.set_class(self.app.size.width >= 110, "-wide")  # now: a class set after mounting restyles every widget
         yield Header()
         yield StatusBar(id="status")
         with Horizontal(id="body"):
@@ -144,10 +147,13 @@ class MainScreen(Screen):
                         yield AnsiView(ansi, id="ansi")
                     else:
                         yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
-                yield RewardPlot(solved=scene.solved, id="plot")
+                yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
-                panel = AgentPanel(session.algo, self.rl_app.algorithms_for(scene), specs(cls.Config),
+                # At start the other algorithms join the chooser after the first frame (listing them
+                # imports them all); a new session lists them at once.
+                algorithms = self.rl_app.algorithms_for(scene) if self._listed else [session.algo]
+                panel = AgentPanel(session.algo, algorithms, specs(cls.Config),
                                    session.snapshot.hyperparameters, cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
@@ -162,12 +168,18 @@ class MainScreen(Screen):
                 inspector = StepInspector(names, labeller, id="inspector")
                 inspector.border_title = "Last step"
                 yield inspector
-        yield Footer()
+        yield KeyBar(self.BINDINGS)
         self.refresh_bindings()  # a new algorithm may bring or take away the policy-update key
 
     def on_mount(self) -> None:
         self.set_interval(1 / self.rl_app.poll_hz, self.poll)
         self.poll()
+        self.call_after_refresh(self._list_algorithms)
+
+    def _list_algorithms(self) -> None:
+        self._listed = True
+        for panel in self.query(AgentPanel):
+            panel.set_algorithms(self.rl_app.algorithms_for(self.session.scene))
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         # The policy-update key exists only where there is a policy to update: in the footer too.
@@ -218,7 +230,7 @@ class MainScreen(Screen):
         self.query_one(StepInspector).show(snap.last_step)
         now = time.monotonic()
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if self.query_one(RewardPlot).show(snap.history, snap.markers, snap.evaluations):
+            if self.query_one(ReturnsSlot).show(snap.history, snap.markers, snap.evaluations):
                 self._last_plot = now
 
     # --- actions ---------------------------------------------------------------------------

@@ -195,6 +195,16 @@ class AgentPanel(Vertical):
         yield from self.fields.values()
         yield Static("", id="hp-error")
 
+    def set_algorithms(self, algorithms: list[str]) -> None:
+        """The algorithms to choose from; the one in use stays chosen."""
+        if algorithms == self.algorithms:
+            return
+        self.algorithms = algorithms
+        select = self.query_one("#algo", Select)
+        with select.prevent(Select.Changed):
+            select.set_options([(a, a) for a in algorithms])
+            select.value = self.algo
+
     def show(self, hyperparameters: Mapping[str, Any]) -> None:
         for name, field in self.fields.items():
             if name in hyperparameters:

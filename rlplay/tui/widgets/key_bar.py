@@ -1,0 +1,54 @@
+"""The footer: the main screen's keys in one line, each clickable, the command palette at the right.
+
+One widget drawing one line, where Textual's Footer mounts a widget per key and rebuilds them as
+bindings change: the app's start-up pays for that many times over (the first frame waits on it).
+Keys are shown in the order of the screen's BINDINGS, cut at the right where the width ends:
+the ones a newcomer needs first go first.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.style import Style
+from rich.text import Text
+from textual.binding import Binding
+from textual.widget import Widget
+
+GAP = "  "
+
+
+class KeyBar(Widget):
+    COMPONENT_CLASSES = {"key-bar--key"}
+    DEFAULT_CSS = """
+    KeyBar { dock: bottom; height: 1; color: $footer-foreground; background: $footer-background; }
+    KeyBar > .key-bar--key { color: $footer-key-foreground; text-style: bold; }
+    """
+
+    def __init__(self, bindings: list[Binding], **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.bindings = [b for b in bindings if b.show]
+
+    def _item(self, key: str, description: str, action: str) -> Text:
+        click = Style(meta={"@click": action})
+        item = Text()
+        item.append(key, self.get_component_rich_style("key-bar--key") + click)
+        item.append(f" {description}", click)
+        return item
+
+    def render(self) -> Text:
+        app = self.app
+        palette = self._item("^p", "palette", "app.command_palette")
+        room = self.size.width - palette.cell_len - 2
+        line = Text(no_wrap=True, overflow="crop", end="")
+        line.append(" ")
+        for binding in self.bindings:
+            key = app.get_key_display(Binding(binding.key.split(",")[0], binding.action))
+            item = self._item(key, binding.description, f"screen.{binding.action}")
+            if line.cell_len + item.cell_len > room:
+                break
+            line.append_text(item)
+            line.append(GAP)
+        line.append(" " * max(self.size.width - line.cell_len - palette.cell_len - 1, 0))
+        line.append_text(palette)
+        return line
