@@ -221,3 +221,19 @@ async def test_the_algorithm_chooser_lists_every_fitting_algorithm_once_the_scre
         listed = [str(option[1]) for option in select._options]  # noqa: SLF001
         assert listed == app.algorithms_for(app.session.scene) and "value-iteration" in listed
         assert select.value == "q-learning"
+
+
+@pytest.mark.skipif("reinforce" not in agents.ALGORITHMS, reason="the deep agents are not in this build")
+@sync
+async def test_long_labels_at_80_columns_are_never_cut_inside_a_value():
+    app = make_app("cartpole-reinforce")
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.press("n", "n")
+        await app.settle()
+        await pilot.pause()
+        text = screen_text(app)
+        # The step inspector breaks CartPole's long states between fields, never inside one.
+        assert re.search(r"│ s \[[-+]\d\.\d\d( [-+]\d\.\d\d){3}\] ", text)
+        assert re.search(r"│ s′ \[[-+]\d\.\d\d( [-+]\d\.\d\d){3}\] ", text)
+        # A true/false setting with a long name: its label and its box on one line.
+        assert re.search(r"norm\. return ▐X▌", text)

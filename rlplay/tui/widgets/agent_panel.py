@@ -24,7 +24,8 @@ SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min
            "exploration_steps": "ε steps", "learning_starts": "warm-up", "train_freq": "train every",
            "gradient_steps": "grad steps", "target_update": "target every", "max_grad_norm": "grad clip",
            "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps",
-           "lam": "λ", "planning_steps": "planning"}
+           "lam": "λ", "planning_steps": "planning",
+           "double_dqn": "double DQN", "normalize_returns": "norm. return", "normalize_advantage": "norm. adv."}
 
 
 def label_for(name: str) -> str:
@@ -104,7 +105,7 @@ class HyperInput(Input):
 class HyperField(Horizontal):
     DEFAULT_CSS = """
     HyperField { height: 1; }
-    HyperField > Label { width: 13; color: $text-muted; }
+    HyperField > Label { width: 13; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis; }
     HyperField > HyperInput { width: 1fr; }
     """
 
@@ -142,8 +143,8 @@ class HyperToggle(Checkbox):
 class ToggleField(Horizontal):
     DEFAULT_CSS = """
     ToggleField { height: 1; }
-    ToggleField > Label { width: 13; color: $text-muted; }
-    ToggleField > HyperToggle { width: auto; }
+    ToggleField > Label { width: 13; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis; }
+    ToggleField > HyperToggle { width: 1fr; }
     """
 
     def __init__(self, name: str, spec: ParamSpec, value: Any) -> None:

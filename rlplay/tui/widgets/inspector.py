@@ -37,12 +37,22 @@ class StepInspector(Widget):
             return Text("press n to take one step by hand and see its update", style="dim")
         t, u = step.transition, step.update
         text = Text(no_wrap=True, overflow="ellipsis")
-        text.append("s ", "dim").append(self.state_label(t.obs))
-        text.append("  a ", "dim").append(self._action(t.action))
-        text.append("  r ", "dim").append(fmt(t.reward))
-        text.append("  s′ ", "dim").append(self.state_label(t.next_obs))
+        parts = [("s ", self.state_label(t.obs)), ("a ", self._action(t.action)), ("r ", fmt(t.reward)),
+                 ("s′ ", self.state_label(t.next_obs))]
         if u.next_action is not None:
-            text.append("  a′ ", "dim").append(self._action(u.next_action))
+            parts.append(("a′ ", self._action(u.next_action)))
+        # Long state labels (CartPole's four numbers): a new line between two parts, never inside one.
+        column = 0
+        for i, (name, value) in enumerate(parts):
+            width = len(name) + len(value)
+            if i and column + 2 + width > max(self.size.width, 20):
+                text.append("\n")
+                column = 0
+            elif i:
+                text.append("  ")
+                column += 2
+            text.append(name, "dim").append(value)
+            column += width
         text.append("\n")
         if u.td_target is not None:
             target, error = ("return G ", "   G − Q ") if u.kind == "episode" else ("TD target ", "   TD error ")

@@ -17,7 +17,7 @@ class ReturnsSlot(Widget):
     once :meth:`show` (the plot's own, same arguments) first gets an episode or an evaluation."""
 
     DEFAULT_CSS = """
-    ReturnsSlot { height: 1fr; min-height: 6; }
+    ReturnsSlot { height: 1fr; min-height: 6; text-align: center; color: $text-muted; }
     ReturnsSlot > RewardPlot { border: none; height: 1fr; min-height: 0; }
     """
 
@@ -29,7 +29,7 @@ class ReturnsSlot(Widget):
         self._last: tuple[tuple, dict] | None = None
 
     def render(self) -> Text:
-        return Text(EMPTY if self.plot is None else "", style="dim", justify="center")
+        return Text(EMPTY if self.plot is None else "")
 
     def show(self, history: tuple, *args: Any, **kwargs: Any) -> bool:
         """Redraw if the data changed; returns whether it did (as ``RewardPlot.show``)."""
