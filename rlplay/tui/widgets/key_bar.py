@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from rich.style import Style
 from rich.text import Text
 from textual.binding import Binding
+from textual.events import Click
 from textual.widget import Widget
 
 GAP = "  "
@@ -28,27 +28,36 @@ class KeyBar(Widget):
     def __init__(self, bindings: list[Binding], **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.bindings = [b for b in bindings if b.show]
+        self._spans: list[tuple[int, int, str]] = []
 
-    def _item(self, key: str, description: str, action: str) -> Text:
-        click = Style(meta={"@click": action})
+    def _item(self, key: str, description: str) -> Text:
         item = Text()
-        item.append(key, self.get_component_rich_style("key-bar--key") + click)
-        item.append(f" {description}", click)
+        item.append(key, self.get_component_rich_style("key-bar--key"))
+        item.append(f" {description}")
         return item
 
     def render(self) -> Text:
         app = self.app
-        palette = self._item("^p", "palette", "app.command_palette")
+        palette = self._item("^p", "palette")
         room = self.size.width - palette.cell_len - 2
         line = Text(no_wrap=True, overflow="crop", end="")
         line.append(" ")
+        self._spans = []  # (first column, last column + 1, action) of each key shown, for clicks
         for binding in self.bindings:
             key = app.get_key_display(Binding(binding.key.split(",")[0], binding.action))
-            item = self._item(key, binding.description, f"screen.{binding.action}")
+            item = self._item(key, binding.description)
             if line.cell_len + item.cell_len > room:
                 break
+            self._spans.append((line.cell_len, line.cell_len + item.cell_len, f"screen.{binding.action}"))
             line.append_text(item)
             line.append(GAP)
         line.append(" " * max(self.size.width - line.cell_len - palette.cell_len - 1, 0))
+        self._spans.append((line.cell_len, line.cell_len + palette.cell_len, "app.command_palette"))
         line.append_text(palette)
         return line
+
+    async def on_click(self, event: Click) -> None:
+        for start, end, action in self._spans:
+            if start <= event.x < end:
+                await self.run_action(action)
+                return
