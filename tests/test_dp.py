@@ -176,14 +176,13 @@ def test_the_dp_agents_are_refused_without_a_model():
 
 @sync
 async def test_the_u_key_makes_a_policy_update_and_shows_only_for_policy_iteration():
-    from textual.widgets import Footer
+    from rlplay.tui.widgets.key_bar import KeyBar
 
     app = make_app("dp-gridworld", algo="policy-iteration")
     async with app.run_test(size=(120, 36)) as pilot:
         await pilot.press("n", "n")
         await app.settle()
-        footer = app.screen.query_one(Footer)
-        assert "policy update" in " ".join(str(key.render()) for key in footer.children)
+        assert "u policy update" in str(app.screen.query_one(KeyBar).render())
         await pilot.press("u")
         await app.settle()
         await wait_for(pilot, lambda: any("policy update 1:" in n.message for n in app._notifications))
@@ -192,8 +191,7 @@ async def test_the_u_key_makes_a_policy_update_and_shows_only_for_policy_iterati
         app.switch_algorithm("policy-evaluation")
         await wait_for_session(pilot, lambda s: s.algo == "policy-evaluation")
         await pilot.pause()
-        footer = app.screen.query_one(Footer)
-        assert "policy update" not in " ".join(str(key.render()) for key in footer.children)
+        assert "policy update" not in str(app.screen.query_one(KeyBar).render())
         errors = len(app._notifications)
         await pilot.press("u")  # no policy here: the key does nothing
         await app.settle()

@@ -86,8 +86,14 @@ async def test_help_screen_at_80_columns_keeps_each_key_on_its_line_and_shows_th
         await pilot.press("question_mark")
         await pilot.pause()
         text = screen_text(app)
-        assert "[ ]  nudge the focused field down/up" in text
-        assert "escape  leave a field" in text
+        lines = text.splitlines()
+        # A description too long for its column goes on under itself, never into the other column.
+        row = next(i for i, line in enumerate(lines) if "[ ]  nudge the focused field" in line)
+        column, start = lines[row].index("[ ]"), lines[row].index("nudge")
+        words = " ".join(lines[row][start:].split("█")[0].split() + lines[row + 1][start:].split("█")[0].split())
+        assert words.startswith("nudge the focused field down/up")
+        assert not lines[row + 1][column:start].strip()  # the rest sits under the description itself
+        assert "escape  leave a field" in text and "space  train/pause" in text
         assert "q-learning  " + agents.agent_class("q-learning").update_rule in text
 
 
@@ -107,7 +113,7 @@ async def test_scene_picker_at_80_columns_never_runs_a_name_into_its_title():
 @pytest.mark.parametrize("algo", list(agents.ALGORITHMS))
 def test_every_algorithm_states_its_update_rule_in_one_line(algo):
     rule = agents.agent_class(algo).update_rule
-    assert rule and "\n" not in rule and len(rule) <= 90
+    assert rule and "\n" not in rule and len(rule) <= 120  # one line of the help screen (two at most)
     assert "←" in rule or "=" in rule  # a formula, not a description
 
 

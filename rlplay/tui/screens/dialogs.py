@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from typing import Iterable
 
 from rich.text import Text
@@ -28,41 +29,60 @@ HELP = (
 
 
 class KeyTable(Widget):
-    """Keys and what they do, in two columns where the width allows, else one; never wrapped."""
+    """Keys and what they do in two columns (one where too narrow); a description too long for
+    its column goes on below in its own column, never into the other one."""
 
     DEFAULT_CSS = """
     KeyTable { height: auto; }
     """
+
+    GAP = 3
 
     def __init__(self, keys: Iterable[tuple[str, str]], **kwargs) -> None:
         super().__init__(**kwargs)
         self.keys = list(keys)
         self.key_width = max((len(k) for k, _ in self.keys), default=0)
 
-    def _split(self, width: int) -> list[list[tuple[str, str]]]:
-        """The keys in columns: two, each as wide as its own longest line, if they fit ``width``."""
+    def _layout(self, width: int) -> list[tuple[list[tuple[str, str]], int]]:
+        """The columns, each with the width its descriptions get."""
         half = (len(self.keys) + 1) // 2
-        two = [self.keys[:half], self.keys[half:]]
-        return two if sum(self._width(c) for c in two) - 3 <= width else [self.keys]
+        left, right = self.keys[:half], self.keys[half:]
+        need = [max((len(d) for _, d in column), default=0) for column in (left, right)]
+        room = width - self.GAP - 2 * (self.key_width + 2)
+        if room < 24:
+            return [(self.keys, max(width - self.key_width - 2, 8))]
+        if sum(need) <= room:
+            return [(left, need[0]), (right, room - need[0])]
+        first = min(need[0], max(room - need[1], room // 2))  # the longer column gives way first
+        return [(left, first), (right, room - first)]
 
-    def _width(self, column: list[tuple[str, str]]) -> int:
-        return self.key_width + 2 + max((len(d) for _, d in column), default=0) + 3
+    def _lines(self, width: int) -> list[Text]:
+        columns = self._layout(width)
+        cells = [[self._cell(key, description, room) for key, description in column] for column, room in columns]
+        lines: list[Text] = []
+        for row in range(len(cells[0])):
+            parts = [column[row] if row < len(column) else [] for column in cells]
+            for i in range(max(len(part) for part in parts)):
+                line = Text(no_wrap=True, overflow="ellipsis")
+                for c, part in enumerate(parts):
+                    if c:
+                        line.append(" " * self.GAP)
+                    room = columns[c][1] + self.key_width + 2
+                    line.append_text(part[i] if i < len(part) else Text(" " * room))
+                lines.append(line)
+        return lines
+
+    def _cell(self, key: str, description: str, room: int) -> list[Text]:
+        wrapped = textwrap.wrap(description, room) or [""]
+        first = Text.assemble((f"{key:>{self.key_width}}  ", "bold"), wrapped[0].ljust(room))
+        indent = " " * (self.key_width + 2)
+        return [first] + [Text(indent + more.ljust(room)) for more in wrapped[1:]]
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return len(self._split(width)[0])
+        return len(self._lines(width))
 
     def render(self) -> Text:
-        columns = self._split(self.size.width)
-        table = Text(no_wrap=True, overflow="ellipsis")
-        for r in range(len(columns[0])):
-            if r:
-                table.append("\n")
-            for column in columns:
-                if r < len(column):
-                    key, description = column[r]
-                    table.append(f"{key:>{self.key_width}}  ", "bold")
-                    table.append(description.ljust(self._width(column) - self.key_width - 2))
-        return table
+        return Text("\n", no_wrap=True).join(self._lines(self.size.width))
 
 
 class HelpScreen(ModalScreen[None]):

@@ -168,6 +168,7 @@ class GridView(Widget):
     def _cells_with_numbers(self, low: float, high: float, tint: bool) -> Text:
         """Two lines per cell row: the value as a number, then the policy's arrows (or the agent)."""
         ncols, w = self.env.ncols, NUMBER_WIDTH
+        FIXED, WALL, PLAIN, AGENT, TRAIL, ARROW, scale = self.colours  # the theme's
         text = Text(no_wrap=True, overflow="crop")
         for i in range(self.env.nrows):
             for line in (0, 1):
@@ -180,7 +181,7 @@ class GridView(Widget):
                         continue
                     style = FIXED.get(kind)
                     if style is None:
-                        style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
+                        style = Style(bgcolor=value_colour(float(self._values[s]), low, high, scale)) if tint else PLAIN
                     if line == 0:
                         glyph = fmt(float(self._values[s])) if kind in ("floor", "start") else GLYPHS[kind]
                     elif s == self._agent:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from rich.text import Text
+from textual.actions import parse as parse_action
 from textual.binding import Binding
 from textual.events import Click
 from textual.widget import Widget
@@ -30,8 +31,17 @@ class KeyBar(Widget):
         self.bindings = [b for b in bindings if b.show]
         self._spans: list[tuple[int, int, str]] = []
 
-    def _item(self, key: str, description: str) -> Text:
-        item = Text()
+    def on_mount(self) -> None:
+        # A key the screen's check_action hides (or disables) comes and goes with the session.
+        self.screen.bindings_updated_signal.subscribe(self, lambda _screen: self.refresh())
+
+    def _shown(self, binding: Binding) -> bool | None:
+        """As the screen's check_action says: True shown, None shown disabled, False hidden."""
+        _namespace, name, parameters = parse_action(binding.action)
+        return self.screen.check_action(name, parameters)
+
+    def _item(self, key: str, description: str, enabled: bool = True) -> Text:
+        item = Text(style="" if enabled else "dim")
         item.append(key, self.get_component_rich_style("key-bar--key"))
         item.append(f" {description}")
         return item
@@ -44,8 +54,11 @@ class KeyBar(Widget):
         line.append(" ")
         self._spans = []  # (first column, last column + 1, action) of each key shown, for clicks
         for binding in self.bindings:
+            shown = self._shown(binding)
+            if shown is False:
+                continue
             key = app.get_key_display(Binding(binding.key.split(",")[0], binding.action))
-            item = self._item(key, binding.description)
+            item = self._item(key, binding.description, shown is not None)
             if line.cell_len + item.cell_len > room:
                 break
             self._spans.append((line.cell_len, line.cell_len + item.cell_len, f"screen.{binding.action}"))
