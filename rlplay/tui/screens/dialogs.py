@@ -22,9 +22,9 @@ HELP = (
     "green line is the scene's solved level, orange lines mark hyperparameter changes. With b (keep "
     "best) on, s saves the agent of the best dot; the status bar says what s saves.\n\n"
     "Step by hand with n (one transition) or e (one episode) to see exactly which update was made. "
-    "Edit ε, γ, α or the learning rate while it trains: type digits and press enter, or nudge a "
-    "field with [ and ] (or up/down); escape leaves the field. ctrl+p opens the command palette, "
-    "themes included."
+    "Edit ε, γ, α or the learning rate while it trains: type a number (1e-3 too) and press enter, "
+    "or nudge a field with [ and ] (or up/down); enter toggles a true/false setting; escape leaves "
+    "the field. ctrl+p opens the command palette, themes included."
 )
 
 
