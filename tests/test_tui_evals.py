@@ -56,6 +56,10 @@ async def test_training_draws_the_evaluations_and_says_when_it_was_solved():
         await wait_for(pilot, lambda: app.session.snapshot.solved_at_steps is not None)
         await pilot.press("space")
         await app.settle()
+        # The plot may have drawn its last data before the recorder was on (it comes with the first
+        # episode, and a loaded machine trains far between two polls): draw the paused state again.
+        plot._key = None
+        app.screen.poll(force=True)
         snap = app.session.snapshot
         episodes, means = snap.evaluations
         assert len(episodes) >= 5 and snap.solved_at_steps == 1000  # seeded: the 5th evaluation solves it

@@ -25,7 +25,8 @@ SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min
            "gradient_steps": "grad steps", "target_update": "target every", "max_grad_norm": "grad clip",
            "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps",
            "lam": "λ", "planning_steps": "planning",
-           "double_dqn": "double DQN", "normalize_returns": "norm. return", "normalize_advantage": "norm. adv."}
+           "double_dqn": "double DQN", "normalize_returns": "norm. return", "normalize_advantage": "norm. adv.",
+           "exploring_starts": "expl. starts"}
 
 
 def label_for(name: str) -> str:
