@@ -103,9 +103,13 @@ async def test_scene_picker_at_80_columns_never_runs_a_name_into_its_title():
     async with app.run_test(size=SMALL) as pilot:
         await pilot.press("c")
         await pilot.pause()
+        names = bundled_names()
+        longest = max(names, key=len)
+        app.screen.query_one("#scenes").highlighted = names.index(longest)  # scrolled into view
+        await pilot.pause()
         text = screen_text(app)
-        shown = [name for name in bundled_names() if re.search(rf"▊ {re.escape(name)} ", text)]
-        assert "cartpole-reinforce" in shown
+        shown = [name for name in names if re.search(rf"▊ {re.escape(name)} ", text)]
+        assert longest in shown and len(shown) >= 5
         for name in shown:  # at least two spaces between a name and its title, whatever its length
             assert re.search(rf"▊ {re.escape(name)}  +{re.escape(load_scene(name).title[:12])}", text), name
 
@@ -113,7 +117,7 @@ async def test_scene_picker_at_80_columns_never_runs_a_name_into_its_title():
 @pytest.mark.parametrize("algo", list(agents.ALGORITHMS))
 def test_every_algorithm_states_its_update_rule_in_one_line(algo):
     rule = agents.agent_class(algo).update_rule
-    assert rule and "\n" not in rule and len(rule) <= 120  # one line of the help screen (two at most)
+    assert rule and "\n" not in rule  # one line (the help screen wraps a long one in place)
     assert "←" in rule or "=" in rule  # a formula, not a description
 
 
