@@ -9,9 +9,11 @@ are installed), measured in the same run and interleaved so machine noise hits b
   * quitting: `q` during full-speed training until the training loop has returned;
   * memory: RSS before and after a long tabular run in the app (--long-steps), and its peak;
   * start-up: `rlplay` in tmux until the grid is on screen (target < 500 ms).
-Prints medians of --repeats.
+  * big worlds: generated open mazes (15% walls) of 20 × 20, 60 × 60 and 120 × 120 cells, q-learning
+    flat out: app vs headless steps per second for each size (target: ratio >= 0.8 at every size).
+Prints medians of --repeats, and the spread of the headless reference across them: the machine's noise.
 
-    python benchmarks/ui_throughput.py [--seconds 4] [--repeats 3] [--long-steps 10000000]
+    python benchmarks/ui_throughput.py [--seconds 4] [--repeats 3] [--long-steps 10000000] [--sizes 20,60,120]
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ import time
 from textual import events
 
 from rlplay.core import agents
-from rlplay.core.scenes import load_scene
+from rlplay.core.mazes import open_maze_scene
+from rlplay.core.scenes import Scene, load_scene
 from rlplay.core.session import Session
 from rlplay.tui.app import RlplayApp
 
@@ -43,9 +46,13 @@ def rss_mb() -> float:
         return int(fh.read().split()[1]) * PAGE / 2**20
 
 
-def headless(scene: str, algo: str, seconds: float) -> float:
+def _scene(scene: str | Scene) -> Scene:
+    return load_scene(scene) if isinstance(scene, str) else scene
+
+
+def headless(scene: str | Scene, algo: str, seconds: float) -> float:
     """The reference: Session.run with no snapshots at all, as `rlplay train` runs it."""
-    session = Session(load_scene(scene), algo=algo, seed=0)
+    session = Session(_scene(scene), algo=algo, seed=0)
     deadline = time.perf_counter() + seconds
     t0 = time.perf_counter()
     steps = session.run(stop=lambda: time.perf_counter() > deadline, publish_hz=0)
@@ -90,8 +97,8 @@ class Driver:
         return screen.last_action_at - self.sent[n]
 
 
-async def in_app(scene: str, algo: str, seconds: float) -> dict[str, float]:
-    app = RlplayApp(Session(load_scene(scene), algo=algo, seed=0))
+async def in_app(scene: str | Scene, algo: str, seconds: float) -> dict[str, float]:
+    app = RlplayApp(Session(_scene(scene), algo=algo, seed=0))
     async with app.run_test(size=(120, 36)) as pilot:
         await pilot.pause()
         screen = app.main
@@ -161,14 +168,47 @@ def first_frame(repeats: int) -> list[float]:
     return times
 
 
+def spread(values: list[float]) -> str:
+    """How noisy the machine was: the range of a reference measured several times, as % of its median."""
+    med = statistics.median(values)
+    return f"{100 * (max(values) - min(values)) / med:.0f}%" if med else "-"
+
+
+def big_worlds(sizes: list[int], seconds: float, repeats: int, verbose: bool) -> None:
+    """The playground against headless on generated open mazes, interleaved, each size in turn."""
+    print(f"\nbig worlds: open mazes (15% walls), q-learning flat out, 120x36 terminal; medians of {repeats} runs of {seconds:g} s")
+    print(f"  {'size':>9} {'headless':>12} {'playground':>12} {'ratio':>6}  {'p95 redraw':>10}  headless spread / ratio range")
+    for size in sizes:
+        scene = open_maze_scene(size)
+        ref, app, ratios, p95 = [], [], [], []
+        for _ in range(repeats):
+            ref.append(headless(scene, "q-learning", seconds))
+            run = asyncio.run(in_app(scene, "q-learning", seconds))
+            app.append(run["steps_per_second"])
+            p95.append(run["p95_redraw_ms"])
+            ratios.append(app[-1] / ref[-1])
+            if verbose:
+                print(f"    run: headless {ref[-1]:,.0f}/s, playground {app[-1]:,.0f}/s, ratio {ratios[-1]:.2f}")
+        print(f"  {f'{size}x{size}':>9} {statistics.median(ref):>12,.0f} {statistics.median(app):>12,.0f} "
+              f"{statistics.median(ratios):>6.2f}  {statistics.median(p95):>8.0f} ms  "
+              f"{spread(ref)} / {min(ratios):.2f}-{max(ratios):.2f}  (target >= 0.80)")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--long-steps", type=int, default=10_000_000)
+    p.add_argument("--sizes", default="20,60,120", help="open-maze sizes for the big-world case ('' for none)")
+    p.add_argument("--only-sizes", action="store_true", help="only the big-world case")
     p.add_argument("--verbose", action="store_true", help="print every run, not only the medians")
     args = p.parse_args()
 
+    sizes = [int(n) for n in args.sizes.split(",") if n]
+    if sizes:
+        big_worlds(sizes, args.seconds, args.repeats, args.verbose)
+    if args.only_sizes:
+        return
     if args.long_steps:
         mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
         print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")

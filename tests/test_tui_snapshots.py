@@ -51,6 +51,7 @@ def keys(*pressed: str):
 
     async def run_before(pilot) -> None:
         await pilot.pause()
+        await pilot.app.settle()  # the optimum, found on the engine thread when the app opens
         for key in pressed:
             await pilot.press(key)
             await pilot.app.settle()
@@ -335,3 +336,31 @@ def test_race_on_the_cliff_after_hand_episodes(snap_compare):
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=WIDE, run_before=run_before)
+
+
+def test_optimum_overlay_on_the_cliff(snap_compare):
+    # SARSA (the preset) after 200 episodes, then o: its safe path is marked where it is not π*,
+    # the plot has the optimum (-13) and the scene's own line (-17), both labelled.
+    async def run_before(pilot) -> None:
+        await trained(200)(pilot)
+        await keys("o")(pilot)
+
+    assert snap_compare(make_app("cliff"), terminal_size=WIDE, run_before=run_before)
+
+
+def test_optimum_error_tint_on_frozenlake(snap_compare):
+    # Value iteration part-way (two hand episodes of sweeps), o three times: tinted by V − V*.
+    assert snap_compare(make_app("frozenlake"), terminal_size=WIDE, run_before=keys("e", "e", "o", "o", "o"))
+
+
+def test_big_world_view_follows_the_agent(snap_compare):
+    # A 60 × 60 open maze does not fit: the view is the window around the agent, centred on it.
+    from rlplay.core.mazes import open_maze_scene
+
+    async def run_before(pilot) -> None:
+        await pilot.pause()
+        pilot.app.engine.submit(Job("call", call=lambda s: s.run(steps=20_000) and None))  # mid-episode
+        await pilot.app.settle()
+        await pilot.pause()
+
+    assert snap_compare(make_app(open_maze_scene(60)), terminal_size=WIDE, run_before=run_before)

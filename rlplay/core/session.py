@@ -13,7 +13,7 @@ import threading
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, NamedTuple
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from rlplay.core.envs import make_env, step_limit
 from rlplay.core.errors import AgentFileError, RlplayError
 from rlplay.core.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed
 from rlplay.core.metrics import EpisodeRecord, RunStats
+from rlplay.core.optimum import Optimum, Report, Reporter, for_env
 from rlplay.core.params import specs, with_value
 from rlplay.core.persist import read_agent_file, write_agent_file
 from rlplay.core.scenes import Scene, parse_scene
@@ -69,6 +70,8 @@ class Snapshot:
     best_eval: EvalRecord | None = None  # the best evaluation so far
     keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
     kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
+    optimum: Optimum | None = None  # the world's exact optimum, once found (see Session.find_optimum)
+    optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
 
 
 def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
@@ -115,6 +118,11 @@ class Session:
         self._lock = threading.Lock()
         self._version = 0
         self._rate = 0.0
+        # Set by the UI thread, read by the trainer: obs -> the states on screen (None: all); compare with π*?
+        self.watch: Callable[[Any], Sequence[int]] | None = None
+        self.report_optimum = False
+        self.known_optimum: Optimum | None = None
+        self._reports = Reporter()
         self._start_episode(seed=self._env_seed)
         self.snapshot: Snapshot = self._make_snapshot(None)
 
@@ -226,7 +234,7 @@ class Session:
             now = time.perf_counter()
             if now - last_publish >= period:
                 self._rate = done / max(now - t0 - (evals.seconds - eval_seconds_before), 1e-9)
-                self.snapshot = self._make_snapshot(None)
+                self.snapshot = self._make_snapshot(None, watched=True)
                 last_publish = now
             if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
                 wake = time.perf_counter() + 1.0 / rate
@@ -351,11 +359,32 @@ class Session:
         self.snapshot = self._make_snapshot(None)
         return evals.kept
 
+    # --- the exact optimum -----------------------------------------------------------------
+    @property
+    def gamma(self) -> float:
+        return float(getattr(self.agent.config, "gamma", 1.0))
+
+    def optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
+        """The exact optimum for the agent's γ (None: no model, or stopped); once per world and γ, never on a UI thread."""
+        return for_env(self.env, self.gamma, self.step_limit or EVAL_CAP, key=(self.scene.source, self.scene.text), stop=stop)
+
+    def find_optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
+        """:meth:`optimum`, kept for the snapshots (``snapshot.optimum``) and published."""
+        if self._pending:
+            self._apply_pending()  # a γ just typed in
+        found = self.optimum(stop)
+        if found is not None:
+            self.known_optimum, self._reports = found, Reporter()
+            self.snapshot = self._make_snapshot(self.snapshot.last_step)
+        return found
+
     # --- snapshots -------------------------------------------------------------------------
-    def _make_snapshot(self, last_step: StepResult | None) -> Snapshot:
+    def _make_snapshot(self, last_step: StepResult | None, watched: bool = False) -> Snapshot:
+        """``watched`` (training): copy only the states the UI shows; on a big world a full copy costs more than the steps."""
         self._version += 1
         stats = self.stats
-        view = self.agent.view(self.obs)
+        watch = self.watch if watched else None
+        view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))
         for array in (view.q_table, view.values, view.greedy, view.policy):
             if array is not None:
                 array.flags.writeable = False  # agents hand out copies; readers must not edit them
@@ -370,8 +399,15 @@ class Session:
             markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
-            kept_eval=self.evaluations.kept,
+            kept_eval=self.evaluations.kept, optimum=self.known_optimum,
+            optimum_report=self._optimum_report(watched),
         )
+
+    def _optimum_report(self, watched: bool) -> Report | None:
+        opt = self.known_optimum
+        if not self.report_optimum or opt is None or opt.gamma != self.gamma:
+            return None
+        return self._reports.get(opt, self.agent, fresh=not watched)
 
     def _extra(self) -> dict[str, Any]:
         # A discretised env's own observation, so a view can draw the real state (the cart and pole).

@@ -19,6 +19,7 @@ from typing import Any, Callable, Mapping
 from rlplay.core.errors import DivergenceError, HyperparameterError, RlplayError
 from rlplay.core.evaluation import EvalPlan, EvalRecord
 from rlplay.core.metrics import EpisodeRecord
+from rlplay.core.optimum import compare_agent
 from rlplay.core.scenes import Scene, load_scene, parse_scene
 from rlplay.core.session import Session, eval_plan
 
@@ -184,6 +185,11 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         "final_state": "best" if best else "last",  # what was saved and evaluated: the best evaluation's state or the last
         "hyperparameters": session.hyperparameters(), "interrupted": interrupted,
     }
+    opt = session.optimum() if diverged is None else None
+    if opt is not None:  # a world with a model: how close the greedy policy is to the best there is
+        report = compare_agent(opt, session.agent)
+        summary.update(optimal_start_value=opt.best_return, policy_optimal_states=report.optimal_states,
+                       reachable_states=report.reachable_states)
     if diverged is not None:
         summary["error"] = str(diverged)
     return summary

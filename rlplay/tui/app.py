@@ -96,6 +96,7 @@ class RlplayApp(App):
     def on_mount(self) -> None:
         self.run_worker(self._engine_loop, thread=True, name="engine", group="engine", exit_on_error=False)
         self._titles()
+        self.find_optimum()
         if self.draft is not None:
             from rlplay.tui.screens.editor import EditorScreen
 
@@ -156,6 +157,17 @@ class RlplayApp(App):
     def publish_soon(self) -> None:
         """Paused: apply a hyperparameter change now so the panels show it."""
         self.engine.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
+
+    def find_optimum(self) -> None:
+        """Find the world's exact optimum for the agent's γ on the engine thread (between two
+        training runs), for the plot's reference line and the `o` overlay. Cached per world and γ."""
+        job = Job("call")
+        engine = self.engine
+        job.call = lambda s: s.find_optimum(stop=lambda: job.stop.is_set() or engine.closing) and None
+        was = self.pause()
+        engine.submit(job)
+        if was:
+            engine.submit(Job("train", rate=self.speed))
 
     def _replace(self, build, label: str, resume_on_error: bool) -> None:
         was = self.pause()
@@ -333,6 +345,8 @@ class RlplayApp(App):
             yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", lambda a=algo: self.switch_algorithm(a))
         for name, what in (("show_values", "values"), ("show_policy", "policy arrows"), ("show_trail", "trail")):
             yield SystemCommand(f"Toggle {what}", f"Show or hide the {what}", lambda n=name: main.action_toggle(n))
+        yield SystemCommand("Optimum overlay", "Mark where the greedy policy is not optimal; tint by V* or V − V*; off (o)",
+                            main.action_optimum)
 
     # --- what the engine reports -----------------------------------------------------------
     def on_engine_error(self, message: EngineError) -> None:
@@ -354,6 +368,7 @@ class RlplayApp(App):
     async def on_session_changed(self, message: SessionChanged) -> None:
         self._resume_on_error = False
         self._titles()
+        self.find_optimum()
         main = self.main
         if main is not None:
             await main.recompose()

@@ -89,6 +89,11 @@ class Engine:
         return any(j is not None and j.kind == "train" and not j.stop.is_set() for j in [self._current, *waiting])
 
     @property
+    def closing(self) -> bool:
+        """True once :meth:`close` was called: long jobs check it to end at once."""
+        return self._closed.is_set()
+
+    @property
     def busy(self) -> bool:
         return self._current is not None or not self._jobs.empty()
 

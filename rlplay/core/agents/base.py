@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Mapping, NamedTuple
+from typing import Any, ClassVar, Mapping, NamedTuple, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -133,8 +133,9 @@ class Agent(ABC):
 
     # --- display ---------------------------------------------------------------------------
     @abstractmethod
-    def view(self, obs: Any) -> AgentView:
-        """What a UI shows, for the current observation ``obs``."""
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
+        """What a UI shows, for the current observation ``obs``. ``states``: only these states'
+        rows need to be right (a UI showing part of a big world); others may be NaN."""
 
     # --- save and load ---------------------------------------------------------------------
     @abstractmethod

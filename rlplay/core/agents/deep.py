@@ -7,7 +7,7 @@ scenes. torch comes in through :mod:`rlplay.core.agents._torch` when an agent is
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -180,7 +180,7 @@ class PolicyAgent(DeepAgent):
     def greedy_batch(self, observations: list[Any]) -> list[int]:
         return self.forward_batch("policy", observations).argmax(axis=1).tolist()
 
-    def view(self, obs: Any) -> AgentView:
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:  # small tables: all of it
         current: dict[str, Any] = {}
         if obs is not None:
             current["probs"] = tuple(map(float, self.probs(obs)))

@@ -14,7 +14,7 @@ The tutorial this project grew from had three defects that stopped it learning C
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -199,7 +199,7 @@ class DQN(DeepAgent):
                 target.lerp_(online, tau)
 
     # --- display ---------------------------------------------------------------------------
-    def view(self, obs: Any) -> AgentView:
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:  # small tables: all of it
         cfg = self.config
         table = self.forward_every_state("q")
         stats = {"loss": self.last_loss, "replay": self.memory.size, "replay_capacity": cfg.buffer_size,

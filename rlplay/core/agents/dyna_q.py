@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -104,8 +104,8 @@ class DynaQ(TabularAgent):
                 self._push(ps, pa, abs(r + (0.0 if terminated else self.config.gamma * v) - self.q[ps][pa]))
         return done
 
-    def view(self, obs: Any) -> AgentView:
-        view = super().view(obs)
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
+        view = super().view(obs, states)
         known = frozenset(s for s, _ in self.model)
         return AgentView(view.current, view.q_table, view.values, view.greedy,
                          stats={"model_states": known, "model_pairs": len(self.model)})

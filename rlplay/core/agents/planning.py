@@ -19,7 +19,7 @@ book's figures draw them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -126,7 +126,7 @@ class Planner(Agent):
     def stats(self) -> dict[str, Any]:
         return {"sweeps": self.sweeps, "delta": self.last_delta, "converged": self.converged}
 
-    def view(self, obs: Any) -> AgentView:
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
         return AgentView(
             current={"q": tuple(map(float, self.q[obs]))} if obs is not None else {},
             q_table=self.q.copy(), values=self.v.copy(), greedy=self.q.argmax(axis=1),

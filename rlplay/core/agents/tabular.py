@@ -13,7 +13,7 @@ change training: it breaks ties by an order fixed per state, drawn once from the
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -96,20 +96,29 @@ class TabularAgent(Agent):
         start, n = int(self._tie_start[obs]), self.n_actions
         return next((start + k) % n for k in range(n) if row[(start + k) % n] == top)
 
-    def greedy_actions(self, table: np.ndarray) -> np.ndarray:
-        """``greedy`` for every state at once (the arrows a grid view draws)."""
+    def greedy_actions(self, table: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """``greedy`` for every state at once (the arrows a grid view draws); ``rows``: the states
+        the rows of ``table`` are, where it is not the whole table."""
         if not self._random_ties:
             return table.argmax(axis=1)
         n = self.n_actions
-        place = (np.arange(n)[None, :] - self._tie_start[:, None]) % n  # each action's place in the search
+        start = self._tie_start if rows is None else self._tie_start[rows]
+        place = (np.arange(n)[None, :] - start[:, None]) % n  # each action's place in the search
         return np.where(table == table.max(axis=1, keepdims=True), place, n).argmin(axis=1)
 
-    def view(self, obs: Any) -> AgentView:
-        table = np.array(self.q, dtype=np.float64)
-        return AgentView(
-            current={"q": tuple(self.q[obs])} if obs is not None else {},
-            q_table=table, values=table.max(axis=1), greedy=self.greedy_actions(table),
-        )
+    def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
+        current = {"q": tuple(self.q[obs])} if obs is not None else {}
+        if states is None or 2 * len(states) >= len(self.q):
+            table = np.array(self.q, dtype=np.float64)
+            return AgentView(current=current, q_table=table, values=table.max(axis=1), greedy=self.greedy_actions(table))
+        # A big world, partly shown: copy what is shown (one numpy call); the rest is NaN, never drawn.
+        rows = np.asarray(states, dtype=np.int64)
+        shown = np.array([self.q[s] for s in rows.tolist()], dtype=np.float64).reshape(len(rows), self.n_actions)
+        table = np.full((len(self.q), self.n_actions), np.nan)
+        values = np.full(len(self.q), np.nan)
+        greedy = np.zeros(len(self.q), dtype=np.int64)
+        table[rows], values[rows], greedy[rows] = shown, shown.max(axis=1), self.greedy_actions(shown, rows)
+        return AgentView(current=current, q_table=table, values=values, greedy=greedy)
 
     def state_dict(self) -> dict[str, Any]:
         return {"q_table": np.array(self.q, dtype=np.float64)}

@@ -26,7 +26,7 @@ from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView, tuple_text
-from rlplay.tui.widgets.grid_view import GridView
+from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
 from rlplay.tui.widgets.reward_plot import RewardPlot
@@ -92,6 +92,7 @@ class MainScreen(Screen):
         _key("v", "toggle('show_values')", "values"),
         _key("p", "toggle('show_policy')", "arrows"),
         _key("t", "toggle('show_trail')", "trail", show=False),
+        _key("o", "optimum", "optimum"),
         _key("s", "save", "save"),
         _key("b", "keep_best", "keep best"),
         _key("l", "load", "load"),
@@ -108,7 +109,10 @@ class MainScreen(Screen):
         self.show_values = True
         self.show_policy = True
         self.show_trail = True
+        self.optimum_mode = "off"
         self._version = -1
+        self._watching: tuple | None = None  # what the session was last told the panels show
+        self._optimum_asked: float | None = None  # the γ an optimum was last asked for
         self._was_running = False
         self._last_plot = 0.0
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
@@ -123,6 +127,8 @@ class MainScreen(Screen):
         session = self.rl_app.engine.session
         self.session = session
         self._version = -1
+        self._watching = None
+        self._optimum_asked = session.gamma
         scene, env = session.scene, session.env
         labeller = state_labeller(session)
         yield Header()
@@ -134,6 +140,8 @@ class MainScreen(Screen):
                     if isinstance(env, GridWorld):
                         grid = GridView(env, id="grid")
                         grid.show_values, grid.show_policy, grid.show_trail = self.show_values, self.show_policy, self.show_trail
+                        grid.optimum_mode = self.optimum_mode
+                        session.report_optimum = self.optimum_mode != "off"
                         yield grid
                     elif scene.env.id.startswith("CartPole"):
                         yield CartPoleView(id="cartpole")
@@ -202,6 +210,9 @@ class MainScreen(Screen):
         self.redraws.append(time.perf_counter())
         status.running, status.speed = running, self.rl_app.speed
         status.show(snap)
+        self._follow_optimum(snap)
+        for grid in self.query(GridView):
+            grid.set_optimum(snap.optimum, snap.optimum_report)
         for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state"):
             widget.show(snap)  # type: ignore[attr-defined]
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
@@ -214,11 +225,42 @@ class MainScreen(Screen):
             values.show(snap.view.q_table, int(snap.obs) if np.ndim(snap.obs) == 0 else None)
         else:
             values.show(snap.view)  # type: ignore[attr-defined]
+        self._watch(values)
         self.query_one(StepInspector).show(snap.last_step)
         now = time.monotonic()
+        plot = self.query_one(RewardPlot)
+        plot.optimum = snap.optimum.best_return if snap.optimum is not None else None
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if self.query_one(RewardPlot).show(snap.history, snap.markers, snap.evaluations):
+            if plot.show(snap.history, snap.markers, snap.evaluations):
                 self._last_plot = now
+
+    def _follow_optimum(self, snap: "Snapshot") -> None:
+        """A new γ (typed in while training, say): ask for the optimum that goes with it, once."""
+        gamma = snap.hyperparameters.get("gamma")
+        if snap.optimum is not None and gamma is not None and snap.optimum.gamma != gamma != self._optimum_asked:
+            self._optimum_asked = gamma
+            self.rl_app.find_optimum()
+
+    def _watch(self, values: Any) -> None:
+        """Tell the session which states the panels show, so that while training it copies only those."""
+        grids = list(self.query(GridView))
+        rows = values.size.height if isinstance(values, QTable) else 0
+        watching = (grids[0].shown() if grids else None, rows)
+        if watching == self._watching:
+            return
+        self._watching = watching
+        around = grids[0].watched() if grids else None
+        n_states = self.session.world.n_states
+        if n_states is None or (grids and around is None):
+            self.session.watch = None  # everything is on screen (or not a table at all)
+            return
+
+        def watched(obs: Any) -> np.ndarray:
+            # The table's rows around the current state (it keeps that one centred), and the grid's window.
+            near = np.arange(max(int(obs) - rows, 0), min(int(obs) + rows + 1, n_states))
+            return near if around is None else np.concatenate((around(obs), near))
+
+        self.session.watch = watched
 
     # --- actions ---------------------------------------------------------------------------
     def _acted(self) -> None:
@@ -257,6 +299,25 @@ class MainScreen(Screen):
             setattr(grid, name, getattr(self, name))
         if not self.query(GridView):
             self.notify("values and arrows are drawn on grid worlds", timeout=2)
+
+    def action_optimum(self) -> None:
+        """Cycle the optimum overlay: off, marks, marks with V* as the tint, with V − V*."""
+        self._acted()
+        grids = list(self.query(GridView))
+        if self.session.world.model is None:
+            self.notify("this world has no transition model: no exact optimum to compare with", timeout=3)
+            return
+        if not grids:
+            self.notify("the optimum overlay is drawn on grid worlds", timeout=2)
+            return
+        modes = OPTIMUM_MODES
+        self.optimum_mode = modes[(modes.index(self.optimum_mode) + 1) % len(modes)]
+        self.session.report_optimum = self.optimum_mode != "off"
+        for grid in grids:
+            grid.optimum_mode = self.optimum_mode
+        if not self.rl_app.engine.training:
+            self.rl_app.publish_soon()  # a snapshot with the comparison in it
+        self.poll(force=True)
 
     def action_save(self) -> None:
         self._acted()

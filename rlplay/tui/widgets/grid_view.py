@@ -1,22 +1,36 @@
 """The grid world drawn in text: cells tinted by value, greedy arrows, the trail and the agent.
 
+A frame costs the same on any size of world: only the cells on screen are drawn (line by line,
+no layout of the whole map), and on a world bigger than the panel the view follows the agent,
+centred on it: a pure function of where it is and of the panel's size, so which positions a poll
+happened to see never changes the picture. :meth:`GridView.watched` tells the session which
+states that is, so it copies only those while training.
+
 DP agents hand over their policy π(a|s): every action with π > 0 gets an arrow, and where the
-cells have room their values are written on them as numbers. The wind's strength is drawn
-under each column.
+cells have room their values are written on them as numbers (two lines per row of cells). The
+wind's strength is drawn under each column.
+
+With the optimum overlay (``optimum_mode``) cells whose greedy action is not optimal are marked,
+the tint can show V* or the error V − V*, and a line compares the whole policy with π*.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from functools import lru_cache
+from typing import Any, Callable
 
 import numpy as np
+from rich.color import Color
+from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
+from textual.geometry import Region
 from textual.reactive import reactive
+from textual.strip import Strip
 from textual.widget import Widget
 
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.tui.widgets.palette import fmt, scale_styles, value_colour
+from rlplay.tui.widgets.palette import fmt, scale_styles, value_colours
 
 ARROWS = {"up": "↑", "right": "→", "down": "↓", "left": "←",
           "up-right": "↗", "down-right": "↘", "down-left": "↙", "up-left": "↖", "stay": "○"}
@@ -29,11 +43,25 @@ FIXED = {  # cells whose colour says what they are, not their value
 }
 WALL = Style(color="rgb(120,120,120)")
 PLAIN = Style(bgcolor="rgb(45,45,60)")
-UNMODELLED = Style(bgcolor="rgb(22,22,28)")  # a cell a model-based agent (Dyna-Q) has not seen yet
 AGENT = Style(color="rgb(255,220,60)", bold=True)
 TRAIL = Style(color="rgb(240,200,90)")
 ARROW = Style(color="rgb(220,220,230)")
+UNMODELLED = Style(bgcolor="rgb(22,22,28)")  # a cell a model-based agent (Dyna-Q) has not seen yet
 WIND = Style(color="rgb(140,180,230)")
+NOT_OPTIMAL = Style(color="rgb(255,90,200)", bold=True)  # magenta: apart from the tint's red and green
+NOT_OPTIMAL_GLYPH = "×"  # where arrows are off
+OPTIMUM_MODES = ("off", "marks", "V*", "V − V*")  # what `o` cycles through
+MIN_ROWS = 3
+
+
+@lru_cache(maxsize=4096)
+def _tint(r: int, g: int, b: int) -> Style:
+    return Style(bgcolor=Color.from_rgb(r, g, b))
+
+
+def window(centre: int, shown: int, size: int) -> int:
+    """The first of ``shown`` rows (or columns) out of ``size``, centred on ``centre`` where it can be."""
+    return min(max(centre - shown // 2, 0), max(size - shown, 0))
 
 
 class GridView(Widget):
@@ -46,41 +74,35 @@ class GridView(Widget):
     show_values: reactive[bool] = reactive(True, layout=True)
     show_policy: reactive[bool] = reactive(True, layout=True)
     show_trail: reactive[bool] = reactive(True, layout=True)
+    optimum_mode: reactive[str] = reactive("off", layout=True)
 
     def __init__(self, env: GridWorld, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.env = env
         self.kinds = env.kinds.ravel().tolist()
+        self._present = set(self.kinds)
+        self._open = np.isin(env.kinds.ravel(), ("floor", "start"))
         self.arrows = [ARROWS.get(name, "?") for name in env.action_names]
         self._key: tuple | None = None
         self._agent: int | None = None
-        self._values: np.ndarray | None = None
+        self._values: np.ndarray | None = None  # of the cells on screen (rows × cols), None: no values
         self._greedy: np.ndarray | None = None
-        self._policy: np.ndarray | None = None  # π(a|s) from DP agents
-        self._trail: frozenset[int] = frozenset()
+        self._policy: np.ndarray | None = None  # π(a|s) from DP agents, every state
         self._known: frozenset[int] | None = None  # the states the agent's model knows, if it has one
-        self._legend_size: list[int] = []
+        self._wrong: np.ndarray | None = None  # on screen: the greedy action is not optimal
+        self._trail: frozenset[int] = frozenset()
+        self._origin = (0, 0)  # the top-left cell on screen
+        self._range = (0.0, 0.0)
+        self._optimum: Any = None
+        self._report: Any = None
+        self._drawn_size = (0, 0)  # (width, height) at the last refresh
+        self._frame: tuple[tuple[int, int], list[Text]] | None = None  # what this render draws
+        self._snap: Any = None
+        self._colours: list | None = None  # (r, g, b) of each cell on screen
+        self._finite: list | None = None
+        self._prepared_for = (0, 0)  # the (rows, columns) the arrays above were cut for
 
-    def show(self, snap: Any) -> None:
-        view = snap.view
-        values = None if view.values is None else np.asarray(view.values, dtype=np.float64)
-        policy = view.policy
-        known = view.stats.get("model_states")
-        key = (snap.obs, snap.trail, None if values is None else values.tobytes(),
-               None if view.greedy is None else np.asarray(view.greedy).tobytes(),
-               None if policy is None else np.asarray(policy).tobytes(), known)
-        if key == self._key:
-            return
-        self._key = key
-        self._agent = int(snap.obs)
-        self._values, self._greedy, self._policy = values, view.greedy, policy
-        self._trail = frozenset(snap.trail)
-        self._known = known
-        # A layout pass costs far more than a repaint: only when the legend's size changed.
-        legend = [line.cell_len for line in self._legend(self._cell_width())]
-        self.refresh(layout=legend != self._legend_size)
-        self._legend_size = legend
-
+    # --- what is on screen -----------------------------------------------------------------
     def _cell_width(self) -> int:
         room = self.parent.size.width if self.parent is not None else 80
         if self._policy is not None and self.show_values and self.env.ncols * NUMBER_WIDTH <= room:
@@ -90,125 +112,273 @@ class GridView(Widget):
                 return width
         return 1
 
+    def _cols(self) -> int:
+        parent = self.parent
+        if parent is None or not parent.size.width:  # not laid out yet
+            return self.env.ncols
+        return min(self.env.ncols, max(parent.size.width // self._cell_width(), 1))
+
+    def shown(self) -> tuple[int, int]:
+        """(rows, columns) of cells that fit the panel (its container's max-height): the whole world when it fits."""
+        rows, parent = self.env.nrows, self.parent
+        limit = None if parent is None else parent.styles.max_height
+        if limit is not None and parent.parent is not None and parent.parent.size.height:
+            room = int(limit.resolve(parent.parent.size, self.app.size)) - parent.styles.gutter.height
+            room -= len(self._legend(self._cell_width())) + self._wind_lines()
+            rows = min(rows, max(room // self._lines_per_row(), MIN_ROWS))
+        return rows, self._cols()
+
+    def _lines_per_row(self) -> int:
+        return 2 if self._cell_width() == NUMBER_WIDTH else 1
+
+    def _wind_lines(self) -> int:
+        return 1 if self.env.spec_grid.wind else 0
+
+    def _origin_for(self, state: int, shown: tuple[int, int]) -> tuple[int, int]:
+        r, c = divmod(int(state), self.env.ncols)
+        return window(r, shown[0], self.env.nrows), window(c, shown[1], self.env.ncols)
+
+    def watched(self) -> Callable[[Any], np.ndarray] | None:
+        """For the session: obs -> the states on screen when the agent is there (None: all of them)."""
+        shown = self.shown()
+        nrows, ncols = self.env.nrows, self.env.ncols
+        if shown == (nrows, ncols):
+            return None
+        origin = self._origin_for
+
+        def states(obs: Any) -> np.ndarray:
+            top, left = origin(obs, shown)
+            rows = np.arange(top, top + shown[0])[:, None] * ncols
+            return (rows + np.arange(left, left + shown[1])[None, :]).ravel()
+
+        return states
+
+    def set_optimum(self, optimum: Any, report: Any) -> None:
+        """The world's optimum (rlplay.core.optimum.Optimum) and the policy's report, or None."""
+        if optimum is not self._optimum or report is not self._report:
+            self._optimum, self._report = optimum, report
+            self._key = None
+
+    # --- drawing ---------------------------------------------------------------------------
+    def show(self, snap: Any) -> None:
+        self._snap = snap
+        self._prepare(snap)
+
+    def _prepare(self, snap: Any) -> None:
+        view = snap.view
+        shown = self.shown()
+        top, left = self._origin_for(snap.obs, shown)
+        cells = (slice(top, top + shown[0]), slice(left, left + shown[1]))
+        grid = (self.env.nrows, self.env.ncols)
+        values = None if view.values is None else np.asarray(view.values, dtype=np.float64).reshape(grid)[cells]
+        greedy = None if view.greedy is None else np.asarray(view.greedy).reshape(grid)[cells]
+        policy, known = view.policy, view.stats.get("model_states")
+        key = (snap.obs, snap.trail, shown, None if values is None else values.tobytes(),
+               None if policy is None else np.asarray(policy).tobytes(), known,
+               None if greedy is None else greedy.tobytes(), self.optimum_mode, id(self._optimum), id(self._report))
+        if key == self._key:
+            return
+        self._key = key
+        self._agent, self._origin, self._prepared_for = int(snap.obs), (top, left), shown
+        self._greedy, self._trail = greedy, frozenset(snap.trail)
+        self._policy, self._known = policy, known
+        self._values, self._wrong = self._overlay(values, greedy, cells)
+        self._range = self._range_of(self._values, cells)
+        low, high = self._range
+        # The tint of every cell on screen in one numpy pass; NaN (not copied yet) stays plain.
+        self._colours = None if self._values is None else value_colours(self._values, low, high).tolist()
+        self._finite = None if self._values is None else np.isfinite(self._values).tolist()
+        # A layout pass costs far more than a repaint: only when the widget's size changed.
+        w = self._cell_width()
+        lines = self._legend(w)
+        size = (max(shown[1] * w, *(line.cell_len for line in lines)),
+                shown[0] * self._lines_per_row() + self._wind_lines() + len(lines))
+        self.refresh(layout=size != self._drawn_size)
+        self._drawn_size = size
+
+    def _overlay(self, values: np.ndarray | None, greedy: np.ndarray | None,
+                 cells: tuple[slice, slice]) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The values the tint shows (V, V* or V − V*) and where greedy is not optimal, on screen."""
+        opt, mode = self._optimum, self.optimum_mode
+        if opt is None or mode == "off":
+            return values, None
+        grid = (self.env.nrows, self.env.ncols)
+        wrong = None
+        if greedy is not None:
+            optimal = opt.optimal.reshape(*grid, -1)[cells]
+            chosen = np.take_along_axis(optimal, greedy[..., None].astype(np.int64), axis=2)[..., 0]
+            wrong = opt.reachable.reshape(grid)[cells] & ~chosen
+        best = opt.values.reshape(grid)[cells]
+        if mode == "V*":
+            return best, wrong
+        if mode == "V − V*":
+            return (None if values is None else values - best), wrong
+        return values, wrong
+
+    def _range_of(self, values: np.ndarray | None, cells: tuple[slice, slice]) -> tuple[float, float]:
+        if values is None:
+            return 0.0, 0.0
+        open_cells = self._open.reshape(self.env.nrows, self.env.ncols)[cells]
+        sel = values[open_cells] if open_cells.any() else values
+        sel = sel[np.isfinite(sel)]
+        if not sel.size:
+            return 0.0, 0.0
+        low, high = float(sel.min()), float(sel.max())
+        if self.optimum_mode == "V − V*" and self._optimum is not None:  # centred on no error at all
+            low, high = -max(abs(low), abs(high)), max(abs(low), abs(high))
+        return low, high
+
     def get_content_width(self, container, viewport) -> int:
         w = self._cell_width()
-        return max(self.env.ncols * w, *(line.cell_len for line in self._legend(w)))
+        return max(self.shown()[1] * w, *(line.cell_len for line in self._legend(w)))
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        w = self._cell_width()
-        lines_per_row = 2 if w == NUMBER_WIDTH else 1
-        return self.env.nrows * lines_per_row + bool(self.env.spec_grid.wind) + len(self._legend(w))
+        return self.shown()[0] * self._lines_per_row() + self._wind_lines() + len(self._legend(self._cell_width()))
 
-    def _range(self) -> tuple[float, float]:
-        v = self._values
-        if v is None:
-            return 0.0, 0.0
-        open_cells = [i for i, k in enumerate(self.kinds) if k in ("floor", "start")]
-        sel = v[open_cells] if open_cells else v
-        return float(sel.min()), float(sel.max())
+    def render_lines(self, crop: Region) -> list[Strip]:
+        shown = self.shown()
+        if shown != self._prepared_for and self._snap is not None:  # resized since the last snapshot
+            self._prepare(self._snap)
+        self._frame = (self.shown(), self._legend(self._cell_width()))  # once per render, not per line
+        try:
+            return super().render_lines(crop)
+        finally:
+            self._frame = None
 
-    def render(self) -> Text:
+    def render_line(self, y: int) -> Strip:
+        (rows, cols), legend = self._frame or (self.shown(), self._legend(self._cell_width()))
+        base = self.rich_style
+        if (rows, cols) != self._prepared_for:
+            self._values = self._greedy = self._wrong = self._colours = None  # nothing to draw until prepared
+        per_row = self._lines_per_row()
+        if y < rows * per_row:
+            return Strip(self._row(y // per_row, cols, base, numbers=per_row == 2 and y % 2 == 0))
+        y -= rows * per_row
+        if y < self._wind_lines():
+            return Strip(self._wind_row(self._cell_width()).render(self.app.console)).apply_style(base)
+        y -= self._wind_lines()
+        if y < len(legend):
+            return Strip(legend[y].render(self.app.console)).apply_style(base)
+        return Strip.blank(self.size.width, base)
+
+    def _row(self, y: int, cols: int, base: Style, numbers: bool = False) -> list[Segment]:
+        """Row ``y`` on screen; ``numbers``: the line of values written on cells (DP agents, room to spare)."""
         w = self._cell_width()
         ncols = self.env.ncols
-        low, high = self._range()
-        tint = self.show_values and self._values is not None and high > low
-        text = Text(no_wrap=True, overflow="crop")
-        for s, kind in enumerate(self.kinds if w != NUMBER_WIDTH else ()):
-            if s and s % ncols == 0:
-                text.append("\n")
+        top, left = self._origin
+        low, high = self._range
+        values, greedy, wrong = self._values, self._greedy, self._wrong
+        tint = self.show_values and values is not None and self._colours is not None and high > low
+        colours, finite = (self._colours[y], self._finite[y]) if tint else ((), ())
+        greedy_row = greedy[y].tolist() if greedy is not None else ()
+        wrong_row = wrong[y].tolist() if wrong is not None else ()
+        arrows = self.show_policy and greedy is not None and values is not None and high > low
+        with_numbers = w == NUMBER_WIDTH  # then arrows need no spread of values: the numbers say it
+        known = self._known
+        kinds, trail = self.kinds, self._trail
+        segments = []
+        for x in range(cols):
+            s = (top + y) * ncols + left + x
+            kind = kinds[s]
             if kind == "wall":
-                text.append("█" * w, WALL)
+                segments.append(Segment("█" * w, base + WALL))
                 continue
             style = FIXED.get(kind)
-            if style is None and self._known is not None and s not in self._known:
-                style = UNMODELLED
             if style is None:
-                style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
+                style = _tint(*colours[x]) if tint and finite[x] else PLAIN
+                if known is not None and s not in known:
+                    style = UNMODELLED
             glyph = GLYPHS[kind]
-            if s == self._agent:
+            if with_numbers:
+                glyph, style = self._number_cell(s, kind, style, numbers, values[y, x] if values is not None else np.nan)
+            elif s == self._agent:
                 glyph, style = "●", style + AGENT
             elif kind in ("floor", "start"):
-                on_trail = self.show_trail and s in self._trail
-                if self.show_policy and self._greedy is not None and self._values is not None and high > low:
-                    glyph = self._arrows(s, w)
-                    style = style + (TRAIL if on_trail else ARROW)
+                on_trail = self.show_trail and s in trail
+                mistaken = wrong is not None and wrong_row[x]
+                if arrows:
+                    glyph = self._arrows(s, greedy_row[x], w)
+                    style = style + (NOT_OPTIMAL if mistaken else TRAIL if on_trail else ARROW)
+                elif mistaken:
+                    glyph, style = NOT_OPTIMAL_GLYPH, style + NOT_OPTIMAL
                 elif on_trail:
                     glyph, style = "·" if kind == "floor" else glyph, style + TRAIL
-            text.append(glyph.center(w) if w > 1 else glyph, style)
-        if w == NUMBER_WIDTH:
-            text = self._cells_with_numbers(low, high, tint)
-        if self.env.spec_grid.wind:
-            text.append("\n")
-            text.append(self._wind_row(w))
-        for line in self._legend(w):
-            text.append("\n")
-            text.append(line)
-        return text
+            segments.append(Segment(glyph.center(w) if w > 1 else glyph, base + style))
+        return segments
 
-    def _arrows(self, s: int, w: int) -> str:
+    def _arrows(self, s: int, greedy: int, w: int) -> str:
         """The greedy action's arrow, or with a policy one for every action it may take (a mark if they do not fit)."""
         if self._policy is None:
-            return self.arrows[int(self._greedy[s])]
+            return self.arrows[greedy]
         taken = [self.arrows[a] for a in np.flatnonzero(self._policy[s] > 0)]
         if len(taken) <= w:
             return "".join(taken)
         return "+" if len(self.arrows) == 4 else "*"
 
-    def _cells_with_numbers(self, low: float, high: float, tint: bool) -> Text:
-        """Two lines per cell row: the value as a number, then the policy's arrows (or the agent)."""
-        ncols, w = self.env.ncols, NUMBER_WIDTH
-        text = Text(no_wrap=True, overflow="crop")
-        for i in range(self.env.nrows):
-            for line in (0, 1):
-                if i or line:
-                    text.append("\n")
-                for s in range(i * ncols, (i + 1) * ncols):
-                    kind = self.kinds[s]
-                    if kind == "wall":
-                        text.append("█" * w, WALL)
-                        continue
-                    style = FIXED.get(kind)
-                    if style is None:
-                        style = Style(bgcolor=value_colour(float(self._values[s]), low, high)) if tint else PLAIN
-                    if line == 0:
-                        glyph = fmt(float(self._values[s])) if kind in ("floor", "start") else GLYPHS[kind]
-                    elif s == self._agent:
-                        glyph, style = "●", style + AGENT
-                    elif kind in ("floor", "start") and self.show_policy:
-                        glyph, style = self._arrows(s, w - 1), style + (TRAIL if self.show_trail and s in self._trail else ARROW)
-                    else:
-                        glyph = "S" if kind == "start" else ""
-                    text.append(glyph.center(w), style)
-        return text
+    def _number_cell(self, s: int, kind: str, style: Style, numbers: bool, value: float) -> tuple[str, Style]:
+        """A cell two lines high: its value as a number, then the policy's arrows (or the agent)."""
+        if numbers:
+            return (fmt(float(value)) if kind in ("floor", "start") else GLYPHS[kind]), style
+        if s == self._agent:
+            return "●", style + AGENT
+        if kind in ("floor", "start") and self.show_policy and self._greedy is not None:
+            top, left = self._origin
+            greedy = int(self._greedy[s // self.env.ncols - top, s % self.env.ncols - left])
+            return self._arrows(s, greedy, NUMBER_WIDTH - 1), style + (TRAIL if self.show_trail and s in self._trail else ARROW)
+        return ("S" if kind == "start" else ""), style
 
     def _wind_row(self, w: int) -> Text:
-        """The wind's strength under each column (blank where calm); ± where it varies at random."""
+        """The wind's strength under each column on screen (blank where calm); ± where it varies at random."""
         grid = self.env.spec_grid
+        left = self._origin[1]
         row = Text(no_wrap=True, overflow="crop")
-        for strength in grid.wind or ():
+        for strength in (grid.wind or ())[left:left + self._cols()]:
             mark = f"{strength}±" if strength and grid.stochastic_wind and w > 1 else str(strength) if strength else "·"
             row.append(mark.center(w) if w > 1 else mark[0], WIND)
         return row
 
     def _legend(self, w: int) -> list[Text]:
-        """What the colours mean: one line if it fits the map's width, else two."""
+        """What the colours mean: one line if it fits the map's width, else two; then the optimum."""
         kinds = self._legend_line(w)
         scale = Text(no_wrap=True, overflow="crop")
-        low, high = self._range()
+        low, high = self._range
+        overlay = self._optimum is not None and self.optimum_mode != "off"
         if self.show_values and self._values is not None and high > low:
+            if overlay and self.optimum_mode != "marks":
+                scale.append(f"{self.optimum_mode} ", "bold")
             scale.append(f"{fmt(low)} ", "dim")
             for style in scale_styles(low, high, 6):
                 scale.append(" ", style)
             scale.append(f" {fmt(high)}", "dim")
         else:
             scale.append("values " + ("off" if not self.show_values else "all equal"), "dim")
-        room = max(self.env.ncols * w, 30)
-        if kinds.cell_len + 2 + scale.cell_len <= room:
-            return [Text.assemble(kinds, "  ", scale)]
-        return [kinds, scale]
+        room = max(self._cols() * w, 30)
+        lines = [Text.assemble(kinds, "  ", scale)] if kinds.cell_len + 2 + scale.cell_len <= room else [kinds, scale]
+        if self.optimum_mode != "off":
+            lines += self._optimum_lines(max(room, self.parent.size.width if self.parent is not None else room))
+        return lines
+
+    def _optimum_lines(self, room: int) -> list[Text]:
+        """How the greedy policy compares with π*, in as few lines as fit."""
+        report = self._report
+        if self._optimum is None or report is None:
+            return [Text("optimum: finding it…", "dim")]
+        parts = [f"greedy policy optimal in {report.optimal_states} of {report.reachable_states} reachable states"]
+        if np.isfinite(report.max_error):
+            parts += [f"max |V − V*| {fmt(report.max_error)}",
+                      f"start value {fmt(report.start_value)} vs optimum {fmt(report.optimal_start_value)}"]
+        lines = [Text("", no_wrap=True, overflow="crop")]
+        for part in parts:
+            if lines[-1].cell_len and lines[-1].cell_len + 3 + len(part) > room:
+                lines.append(Text("", no_wrap=True, overflow="crop"))
+            if lines[-1].cell_len:
+                lines[-1].append(" · ", "dim")
+            lines[-1].append(part)
+        mark = Text.assemble((NOT_OPTIMAL_GLYPH if not self.show_policy else "→", NOT_OPTIMAL), (" not optimal", "dim"))
+        return [mark, *lines]
 
     def _legend_line(self, w: int) -> Text:
-        present = set(self.kinds)
+        present = self._present
         line = Text(no_wrap=True, overflow="crop")
         line.append("●", AGENT)
         line.append(" agent ", "dim")

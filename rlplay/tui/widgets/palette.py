@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from rich.color import Color
 from rich.style import Style
 
@@ -21,6 +22,17 @@ def value_colour(value: float, low: float, high: float) -> Color:
         return _mix(_MID, _MID, 0.0)
     t = min(max((value - low) / (high - low), 0.0), 1.0)
     return _mix(_LOW, _MID, t * 2) if t < 0.5 else _mix(_MID, _HIGH, t * 2 - 1)
+
+
+def value_colours(values: np.ndarray, low: float, high: float) -> np.ndarray:
+    """:func:`value_colour` of many values at once, as integer (r, g, b) triplets (…, 3)."""
+    if high - low < 1e-12:
+        return np.broadcast_to(np.array(_MID), (*np.shape(values), 3))
+    t = np.clip((np.nan_to_num(np.asarray(values, dtype=np.float64), nan=low) - low) / (high - low), 0.0, 1.0)[..., None]
+    lower = t < 0.5
+    a = np.where(lower, np.array(_LOW, dtype=np.float64), np.array(_MID, dtype=np.float64))
+    b = np.where(lower, np.array(_MID, dtype=np.float64), np.array(_HIGH, dtype=np.float64))
+    return np.round(a + (b - a) * np.where(lower, t * 2, t * 2 - 1)).astype(np.int64)
 
 
 def scale_styles(low: float, high: float, n: int) -> list[Style]:

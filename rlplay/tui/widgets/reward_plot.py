@@ -1,5 +1,6 @@
-"""Episode returns with a moving average, greedy evaluations as dots, the scene's reference line,
-and hyperparameter-change markers.
+"""Episode returns with a moving average, greedy evaluations as dots, the reference lines (the
+world's exact optimum where it has a model, and the scene's own ``solved`` level where that
+differs), and hyperparameter-change markers.
 
 The session's history is already downsampled (at most ~2000 buckets whatever the run length),
 and every series is thinned to what the plot's width can show, so a 100,000-episode run costs
@@ -16,6 +17,8 @@ MAX_MARKERS = 8  # the latest few; more would hide the curve
 TITLE = "Returns"
 EVAL_COLOUR = (200, 80, 220)  # magenta: apart from the return (blue), its mean (green) and the markers (orange)
 EVAL_MARKER = "●"
+OPTIMUM_COLOUR = (90, 200, 110)  # green: the best there is
+SOLVED_COLOUR = (80, 200, 220)  # cyan: the scene's own line
 
 
 def moving_average(values: Sequence[float], window: int) -> list[float]:
@@ -50,6 +53,7 @@ class RewardPlot(PlotextPlot):
     def __init__(self, solved: float | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.solved = solved
+        self.optimum: float | None = None  # the best expected return from the start, where it is known
         self.border_title = TITLE
         self._key: tuple | None = None
 
@@ -57,7 +61,7 @@ class RewardPlot(PlotextPlot):
              evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())) -> bool:
         """Redraw if the data changed; returns whether it did. ``evaluations``: (training episode,
         mean greedy return) of each evaluation, on the same episode axis as ``history``."""
-        key = (history, markers, evaluations)
+        key = (history, markers, evaluations, self.optimum)
         if key == self._key:
             return False
         self._key = key
@@ -65,6 +69,8 @@ class RewardPlot(PlotextPlot):
         eval_episodes, eval_means = evaluations
         # The border title is the legend of the one series a reader cannot guess.
         self.border_title = f"{TITLE} · [{_hex(EVAL_COLOUR)}]{EVAL_MARKER}[/] greedy eval" if eval_episodes else TITLE
+        lines = self.references()
+        self.border_subtitle = "  ".join(f"[{_hex(colour)}]━[/] {label}" for label, _, colour in lines)
         plt = self.plt
         plt.clear_data()
         plt.xlabel("episode")
@@ -84,9 +90,21 @@ class RewardPlot(PlotextPlot):
             xs, ys = thin(eval_episodes, eval_means, max(self.size.width, 20))
             plt.scatter(xs, ys, marker=EVAL_MARKER, color=EVAL_COLOUR)
         if episodes:
-            if self.solved is not None:
-                plt.hline(self.solved, "green")
+            for _, value, colour in lines:
+                plt.hline(value, colour)
             for episode, _label in markers[-MAX_MARKERS:]:
                 plt.vline(max(episode, episodes[0]), "orange")
         self.refresh()
         return True
+
+    def references(self) -> list[tuple[str, float, tuple[int, int, int]]]:
+        """(label, value, colour) of each reference line: the optimum, and ``solved`` where it differs."""
+        lines = []
+        if self.optimum is not None:
+            same = self.solved is not None and abs(self.solved - self.optimum) <= 1e-9 * max(1.0, abs(self.optimum))
+            lines.append((f"optimum {self.optimum:.4g}" + (" = solved" if same else ""), self.optimum, OPTIMUM_COLOUR))
+            if same:
+                return lines
+        if self.solved is not None:
+            lines.append((f"solved {self.solved:.4g}", self.solved, SOLVED_COLOUR))
+        return lines
