@@ -14,7 +14,11 @@ from rlplay.core.session import EVAL_CAP, Session
 from rlplay.core.training import RunSpec, run_training
 
 GRID_SCENES = [name for name in bundled_names() if load_scene(name).is_grid]
-SEEDS = [int(s) for s in np.random.default_rng().integers(0, 10**6, 5)]  # fresh every run: no tuned seed
+
+
+def fresh_seeds(n: int) -> list[int]:
+    """Seeds drawn anew at every run (inside a test: xdist workers must collect the same tests)."""
+    return [int(s) for s in np.random.default_rng().integers(0, 10**6, n)]
 
 
 def _solve(name: str, gamma: float | None = None) -> tuple[GridWorld, optimum.Optimum]:
@@ -95,11 +99,12 @@ def _ties_all_optimal(session: Session, opt: optimum.Optimum, s: int) -> bool:
     return bool(opt.optimal[s][q >= q.max() - 1e-12].all())
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-def test_cliff_q_learning_is_optimal_on_its_path_and_sarsa_is_not(seed):
+def test_cliff_q_learning_is_optimal_on_its_path_and_sarsa_is_not():
     # Sutton & Barto, Example 6.6: after 500 episodes Q-learning's greedy policy walks the edge,
-    # π*, while SARSA's (on-policy, ε = 0.1) keeps away from it.
-    for algo, on_the_optimum in (("q-learning", True), ("sarsa", False)):
+    # π*, while SARSA's (on-policy, ε = 0.1) keeps away from it. Ties are broken at random, so
+    # "optimal" means every action tied for the best is optimal.
+    for seed, (algo, on_the_optimum) in ((seed, case) for seed in fresh_seeds(5)
+                                         for case in (("q-learning", True), ("sarsa", False))):
         session = Session(load_scene("cliff"), algo=algo, seed=seed)
         session.run(episodes=500)
         opt = session.optimum()
@@ -111,7 +116,7 @@ def test_cliff_q_learning_is_optimal_on_its_path_and_sarsa_is_not(seed):
 
 
 def test_train_json_reports_the_optimum():
-    summary = run_training(RunSpec.from_scene("cliff", algo="q-learning", episodes=300, seed=SEEDS[0]))
+    summary = run_training(RunSpec.from_scene("cliff", algo="q-learning", episodes=300, seed=fresh_seeds(1)[0]))
     assert summary["optimal_start_value"] == -13.0
     assert summary["reachable_states"] == 37
     assert 0 < summary["policy_optimal_states"] <= 37
