@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from rich.color import Color
 from rich.style import Style
 
@@ -27,6 +28,18 @@ def value_colour(value: float, low: float, high: float, scale: Scale = DEFAULT_S
         return _mix(mid, mid, 0.0)
     t = min(max((value - low) / (high - low), 0.0), 1.0)
     return _mix(bottom, mid, t * 2) if t < 0.5 else _mix(mid, top, t * 2 - 1)
+
+
+def value_colours(values: np.ndarray, low: float, high: float, scale: Scale = DEFAULT_SCALE) -> np.ndarray:
+    """:func:`value_colour` of many values at once, as integer (r, g, b) triplets (…, 3)."""
+    bottom, mid, top = scale
+    if high - low < 1e-12:
+        return np.broadcast_to(np.array(mid), (*np.shape(values), 3))
+    t = np.clip((np.nan_to_num(np.asarray(values, dtype=np.float64), nan=low) - low) / (high - low), 0.0, 1.0)[..., None]
+    lower = t < 0.5
+    a = np.where(lower, np.array(bottom, dtype=np.float64), np.array(mid, dtype=np.float64))
+    b = np.where(lower, np.array(mid, dtype=np.float64), np.array(top, dtype=np.float64))
+    return np.round(a + (b - a) * np.where(lower, t * 2, t * 2 - 1)).astype(np.int64)
 
 
 def scale_styles(low: float, high: float, n: int, scale: Scale = DEFAULT_SCALE) -> list[Style]:

@@ -27,6 +27,7 @@ class ReturnsSlot(Widget):
         self.plot: Any = None  # the RewardPlot, once there is something to plot
         self.border_title = "Returns"
         self._last: tuple[tuple, dict] | None = None
+        self.optimum: float | None = None  # the world's best expected return, drawn as a reference line
 
     def render(self) -> Text:
         return Text(EMPTY if self.plot is None else "")
@@ -43,8 +44,9 @@ class ReturnsSlot(Widget):
             self.mount(self.plot)
             self.call_after_refresh(self._redraw)  # once it has its size, for its thinning and range
         self._last = ((history, *args), kwargs)
+        self.plot.optimum = self.optimum
         drawn = self.plot.show(history, *args, **kwargs)
-        self.border_title = self.plot.border_title
+        self.border_title, self.border_subtitle = self.plot.border_title, self.plot.border_subtitle
         return drawn
 
     def _redraw(self) -> None:
