@@ -9,6 +9,7 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
+import sys
 from typing import TYPE_CHECKING, Callable, Iterable
 
 from textual.app import App, SystemCommand
@@ -20,17 +21,22 @@ from rlplay.core import agents
 from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
-from rlplay.core.race import Contestant, Race, against
 from rlplay.core.scenes import Scene, bundled_names, load_scene
 from rlplay.core.session import Session
 from rlplay.tui.engine import Engine, Job
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
-from rlplay.tui.screens.race import RaceScreen
 
 if TYPE_CHECKING:
+    from rlplay.core.race import Contestant, Race
     from rlplay.core.scene_edit import SceneDraft
+
+def _is_race(screen: Screen) -> bool:
+    """Whether ``screen`` is the race screen, without importing it (that module waits until a race starts)."""
+    race = sys.modules.get("rlplay.tui.screens.race")
+    return race is not None and isinstance(screen, race.RaceScreen)
+
 
 SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
 
@@ -247,6 +253,9 @@ class RlplayApp(App):
 
     def start_race(self, contestants: list[Contestant]) -> None:
         """Pause this session and race ``contestants`` on a screen of their own; x comes back here."""
+        from rlplay.core.race import Race  # races are rare: not on the first frame's bill
+        from rlplay.tui.screens.race import RaceScreen
+
         self.pause()
         try:
             self.race = Race(contestants, workers=self.race_workers, metrics_dir=self.race_metrics)
@@ -256,6 +265,8 @@ class RlplayApp(App):
         self.push_screen(RaceScreen(self.race))
 
     def race_against(self, algo: str, settings: str, seeds: str) -> None:
+        from rlplay.core.race import against
+
         try:
             contestants = against(self.session, algo, settings, seeds)
         except RlplayError as exc:
@@ -303,7 +314,7 @@ class RlplayApp(App):
 
     def show_help(self) -> None:
         names = {"question_mark": "?", "plus,equals_sign": "+", "minus": "-"}
-        bindings = RaceScreen.BINDINGS if isinstance(self.screen, RaceScreen) else MainScreen.BINDINGS
+        bindings = self.screen.BINDINGS if _is_race(self.screen) else MainScreen.BINDINGS
         keys = [(names.get(b.key, b.key), b.description + (" (policy iteration)" if b.action == "policy_update" else ""))
                 for b in bindings]
         keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
@@ -318,7 +329,7 @@ class RlplayApp(App):
         main = self.main
         if main is None:
             return
-        if isinstance(screen, RaceScreen):
+        if _is_race(screen):
             yield SystemCommand("Train / pause all", "Start or pause every run of the race (space)", screen.action_toggle_training)
             yield SystemCommand("Step all", "One transition by hand on every run (n)", lambda: screen.action_hand("step"))
             yield SystemCommand("Episode all", "One episode by hand on every run (e)", lambda: screen.action_hand("episode"))
