@@ -15,6 +15,15 @@ import pytest
 RLPLAY = Path(sys.executable).with_name("rlplay")
 
 
+def _running(pid: int) -> bool:
+    """Whether ``pid`` is still running: it exists and is not a zombie waiting to be reaped."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
 def _steps(screen: str) -> int | None:
     match = re.search(r"Steps ([\d,]+)", screen)
     return int(match.group(1).replace(",", "")) if match else None
@@ -72,7 +81,9 @@ def test_launch_train_and_quit_in_a_real_terminal(tmux):
     while tmux.alive() and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not tmux.alive(), "rlplay did not exit after q"
-    deadline = time.monotonic() + 2
-    while Path(f"/proc/{pid}").exists() and time.monotonic() < deadline:
+    # The pane closes with the terminal; the interpreter may still be winding down. How fast it
+    # quits is benchmarks/ui_throughput.py's measure: here, only that it ends (a zombie has ended).
+    deadline = time.monotonic() + 10
+    while _running(pid) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert not Path(f"/proc/{pid}").exists(), "the rlplay process is still running"
+    assert not _running(pid), "the rlplay process is still running"
