@@ -46,22 +46,33 @@ class ActorCritic(PolicyAgent):
         self.rollout: list[tuple[Any, int, float, Any, bool, bool]] = []  # (s, a, r, s', terminated, done)
 
     def learn(self, t: Transition) -> Update:
+        stored = self.gather(t)
+        if stored is not None:
+            return stored
+        loss = self._update()
+        return Update("batch", loss=loss, note=f"actor-critic update over {self.config.n_steps} steps")
+
+    def gather(self, t: Transition) -> Update | None:
+        """Keep ``t`` in the rollout: an Update saying so, or None once the rollout is full (time to learn)."""
         self.steps += 1
         raw = self.codec.raw
         self.rollout.append((raw(t.obs), t.action, t.reward, raw(t.next_obs), t.terminated, t.terminated or t.truncated))
         if len(self.rollout) < self.config.n_steps:
             return Update("stored", note=f"{len(self.rollout)} of {self.config.n_steps} rollout steps gathered")
-        loss = self._update()
-        return Update("batch", loss=loss, note=f"actor-critic update over {self.config.n_steps} steps")
+        return None
+
+    def take_rollout(self) -> tuple[Any, Any, tuple, tuple, tuple, tuple]:
+        """The rollout, emptied: (states, next states) as network input, then actions, rewards, terminated, done."""
+        obs, actions, rewards, next_obs, terminated, done = zip(*self.rollout)
+        self.rollout = []
+        return self.codec.batch(np.asarray(obs)), self.codec.batch(np.asarray(next_obs)), actions, rewards, terminated, done
 
     def _update(self) -> float:
         import torch
         from rlplay.core.agents import _torch
 
         cfg = self.config
-        obs, actions, rewards, next_obs, terminated, done = zip(*self.rollout)
-        self.rollout = []
-        x, x2 = self.codec.batch(np.asarray(obs)), self.codec.batch(np.asarray(next_obs))
+        x, x2, actions, rewards, terminated, done = self.take_rollout()
         values = self.networks["critic"](x).squeeze(1)
         with torch.no_grad():
             next_values = self.networks["critic"](x2).squeeze(1).numpy()

@@ -23,9 +23,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from rlplay.core.agents.actor_critic import gae
+from rlplay.core.agents.actor_critic import ActorCritic, gae
 from rlplay.core.agents.base import Transition, Update, World
-from rlplay.core.agents.deep import DeepConfig, PolicyAgent
+from rlplay.core.agents.deep import DeepConfig
 from rlplay.core.params import hp
 
 
@@ -45,7 +45,7 @@ class PPOConfig(DeepConfig):
     max_grad_norm: float = hp(0.5, "Clip the gradient's norm to this (0: no clipping).", low=0.0)
 
 
-class PPO(PolicyAgent):
+class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update differs
     algo = "ppo"
     Config = PPOConfig
     summary = "proximal policy optimisation: clipped surrogate, GAE(λ), epochs of minibatches per rollout"
@@ -53,17 +53,14 @@ class PPO(PolicyAgent):
                                   "  ρ = π(a|s)/π_old(a|s),  A = GAE(γ, λ),  R = A + V_old(s)")
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
-        super().__init__(world, config, seed, with_value=True)
-        self.rollout: list[tuple[Any, int, float, Any, bool, bool]] = []  # (s, a, r, s', terminated, done)
+        super().__init__(world, config, seed)
         self.updates = 0
         self.minibatches = self.minibatch_rows = 0  # the last update's, for the inspector
 
     def learn(self, t: Transition) -> Update:
-        self.steps += 1
-        raw = self.codec.raw
-        self.rollout.append((raw(t.obs), t.action, t.reward, raw(t.next_obs), t.terminated, t.terminated or t.truncated))
-        if len(self.rollout) < self.config.n_steps:
-            return Update("stored", note=f"{len(self.rollout)} of {self.config.n_steps} rollout steps gathered")
+        stored = self.gather(t)
+        if stored is not None:
+            return stored
         loss = self._update()
         s, epochs, batches = self.last_stats, self.config.n_epochs, self.minibatches
         return Update("batch", loss=loss, note=(  # short lines: the inspector is narrow
@@ -77,9 +74,7 @@ class PPO(PolicyAgent):
         from rlplay.core.agents import _torch
 
         cfg = self.config
-        obs, actions, rewards, next_obs, terminated, done = zip(*self.rollout)
-        self.rollout = []
-        x, x2 = self.codec.batch(np.asarray(obs)), self.codec.batch(np.asarray(next_obs))
+        x, x2, actions, rewards, terminated, done = self.take_rollout()
         a = torch.as_tensor(actions, dtype=torch.int64)
         policy, critic = self.networks["policy"], self.networks["critic"]
         with torch.no_grad():
