@@ -87,16 +87,8 @@ def headless(seeds: int, seconds: float) -> tuple[float, float]:
 
 
 class RaceDriver(Driver):
-    async def press(self, key: str, character: str | None) -> float:
-        screen = self.app.screen
-        before, n = screen.last_action_at, len(self.sent)
-        self.keys.put((key, character))
-        deadline = time.perf_counter() + 5
-        while screen.last_action_at == before or len(self.sent) == n:
-            await asyncio.sleep(0.001)
-            if time.perf_counter() > deadline:
-                return float("inf")
-        return screen.last_action_at - self.sent[n]
+    def screen(self):
+        return self.app.screen  # the race screen, on top of the playground
 
 
 async def in_app(seeds: int, seconds: float, long_steps: int = 0) -> dict[str, float]:

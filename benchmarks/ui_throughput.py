@@ -35,6 +35,7 @@ import statistics
 import subprocess
 import sys
 import threading
+from typing import Any
 import time
 
 from textual import events
@@ -91,9 +92,13 @@ class Driver:
         self.keys.put(None)
         self.thread.join()
 
+    def screen(self) -> Any:
+        """The screen whose bound actions are timed (it records ``last_action_at``)."""
+        return self.app.main
+
     async def press(self, key: str, character: str | None) -> float:
         """Seconds from the key being posted until its bound action ran."""
-        screen = self.app.main
+        screen = self.screen()
         before, n = screen.last_action_at, len(self.sent)
         self.keys.put((key, character))
         deadline = time.perf_counter() + 5

@@ -107,6 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     race.add_argument("--metrics", metavar="DIR", help="write each run's metrics, as `rlplay train --metrics` does, into DIR")
     race.add_argument("--headless", action="store_true", help="no playground: train every run to its budget, print the table")
     race.add_argument("--json", action="store_true", help="with --headless: print the table as JSON")
+    race.add_argument("--quiet", action="store_true", help="with --headless: no progress bar")
 
     ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
     ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")

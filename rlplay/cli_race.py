@@ -46,15 +46,23 @@ def _headless(args: Any, field) -> int:
     scene = field[0].runs[0].scene()
     if all(v is None for v in field[0].runs[0].budget(scene)):
         raise RlplayError(f"--headless: {scene.source} has no budget; add --episodes N or --steps N")
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     race = Race(field, workers=args.workers, metrics_dir=args.metrics)
     t0 = time.perf_counter()
+    bar = Progress(TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[steps]:,} steps"),
+                   TimeElapsedColumn(), console=Console(stderr=True), disable=args.quiet, refresh_per_second=4)
+    task = bar.add_task("runs", total=len(race.states), steps=0)
     try:
-        race.train()
-        while not race.done:
-            race.settle()
-            if race.errors:
-                raise RlplayError(race.errors[0])
-            time.sleep(0.2)
+        with bar:
+            race.train()
+            while not race.done:
+                race.settle()
+                if race.errors:
+                    raise RlplayError(race.errors[0])
+                bar.update(task, completed=sum(s.done for s in race.states), steps=race.steps)
+                time.sleep(0.2)
     except KeyboardInterrupt:
         print("stopped by Ctrl-C", file=sys.stderr)
         return 130

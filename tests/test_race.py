@@ -21,8 +21,10 @@ def test_every_run_of_a_race_writes_the_metrics_rlplay_train_writes(tmp_path, ca
     flags = ["--episodes", "60", "--eval-every", "700"]
     assert main(["race", "cliff", "--algos", "sarsa,q-learning", "--seeds", "0-2", "--headless",
                  "--metrics", str(tmp_path / "race"), "--workers", "2", *flags]) == 0
-    table = capsys.readouterr().out
+    out = capsys.readouterr()
+    table = out.out
     assert "sarsa" in table and "q-learning" in table and "return (last 100)" in table
+    assert "6/6" in out.err and "steps" in out.err  # the progress bar, on stderr: every run done
     for algo, seed in (("sarsa", 2), ("q-learning", 1)):
         train = tmp_path / f"{algo}-{seed}.jsonl"
         assert main(["train", "cliff", "--algo", algo, "--seed", str(seed), "--metrics", str(train), "--quiet", *flags]) == 0
