@@ -12,7 +12,7 @@ import pytest
 from rlplay.cli import build_parser, main
 from rlplay.core.errors import SceneError
 from rlplay.core.paths import ROOT_ENV, PathRefused, confine, typed_path, typed_scene
-from rlplay.core.scenes import bundled_names, load_scene, parse_scene
+from rlplay.core.scenes import bundled_names, parse_scene
 from rlplay.tui.screens.dialogs import PathPrompt, ScenePicker
 from tui_support import make_app, sync, wait_for, wait_for_session
 

@@ -193,7 +193,7 @@ async def test_cartpole_pole_is_drawn_at_its_angle_between_the_limits():
     import numpy as np
 
     app = make_app("cartpole-tabular")
-    async with app.run_test(size=(120, 36)) as pilot:
+    async with app.run_test(size=(120, 36)):
         view = app.screen.query_one("#cartpole")
 
         def picture(theta: float) -> list[str]:

@@ -75,7 +75,7 @@ class EditorScreen(Screen):
         yield Header()
         with Horizontal(id="ed-body"):
             with Vertical(id="ed-left"):
-                with ScrollableContainer(id="ed-world") as world:
+                with ScrollableContainer(id="ed-world"):
                     yield MapEditor(self.draft, id="ed-map")
                 yield Static("", id="ed-legend")
                 yield Static("", id="ed-problem")
