@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from rlplay.core.envs import make_env
-from rlplay.core.scenes import load_scene
-from rlplay.core.session import Session
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import blackjack_dp  # noqa: E402

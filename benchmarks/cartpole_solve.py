@@ -45,8 +45,8 @@ ZOO = {"cartpole": ("dqn", 50_000, 1), "cartpole-ppo": ("ppo", 100_000, 8)}
 
 def preset_run(preset: str, seed: int) -> dict:
     """``rlplay train PRESET --seed S --save F`` then ``rlplay eval F --episodes 100``, in-process."""
-    from rlplay.core.session import Session
-    from rlplay.core.training import RunSpec, run_training
+    from rlplay.core.run.session import Session
+    from rlplay.core.run.training import RunSpec, run_training
 
     spec = RunSpec.from_scene(preset, seed=seed)
     with tempfile.TemporaryDirectory() as tmp:
@@ -61,7 +61,7 @@ def preset_run(preset: str, seed: int) -> dict:
 
 
 def rlplay_zoo_protocol(preset: str, seed: int) -> dict:
-    from rlplay.core.training import RunSpec, run_training
+    from rlplay.core.run.training import RunSpec, run_training
 
     spec = RunSpec.from_scene(preset, seed=seed, steps=ZOO[preset][1], episodes=10**6, eval_every=ZOO_EVERY,
                               checkpoint_episodes=ZOO_EPISODES, stop_on_solved=True, keep_best=False, eval_episodes=0)

@@ -16,8 +16,8 @@ import argparse
 import random
 import statistics
 
-from rlplay.core.scenes import load_scene
-from rlplay.core.training import RunSpec
+from rlplay.core.run.training import RunSpec
+from rlplay.core.world.scenes import load_scene
 
 EVERY = {"gridworld": 100, "cliff": 500, "maze": 1000, "frozenlake": 1000, "frozenlake8x8": 2000}
 

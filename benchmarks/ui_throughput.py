@@ -35,15 +35,15 @@ import statistics
 import subprocess
 import sys
 import threading
-from typing import Any
 import time
+from typing import Any
 
 from textual import events
 
 from rlplay.core import agents
-from rlplay.core.mazes import open_maze_scene
-from rlplay.core.scenes import Scene, load_scene
-from rlplay.core.session import Session
+from rlplay.core.run.session import Session
+from rlplay.core.world.mazes import open_maze_scene
+from rlplay.core.world.scenes import Scene, load_scene
 from rlplay.tui.app import RlplayApp
 
 PAGE = os.sysconf("SC_PAGE_SIZE")

@@ -15,8 +15,8 @@ import argparse
 import random
 import statistics
 
-from rlplay.core.scenes import load_scene
-from rlplay.core.session import Session
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import load_scene
 
 BOOK_EPISODES = 170
 STEPS = 8000

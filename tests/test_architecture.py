@@ -53,8 +53,8 @@ def test_importing_every_core_module_loads_no_textual():
 def test_tabular_paths_never_import_torch():
     out = _python(
         "import sys, rlplay\n"
-        "from rlplay.core.scenes import bundled_names, load_scene\n"
-        "from rlplay.core.session import Session\n"
+        "from rlplay.core.world.scenes import bundled_names, load_scene\n"
+        "from rlplay.core.run.session import Session\n"
         "from rlplay.core import agents\n"
         "scenes = [load_scene(n) for n in bundled_names()]\n"
         "assert len(scenes) >= 6\n"
@@ -86,8 +86,8 @@ def test_no_tui_module_imports_the_app_module():
 
 
 def test_the_app_has_everything_the_screen_asks_of_it():
-    from rlplay.core.scenes import load_scene
-    from rlplay.core.session import Session
+    from rlplay.core.run.session import Session
+    from rlplay.core.world.scenes import load_scene
     from rlplay.tui.app import RlplayApp
     from rlplay.tui.controls import AppControls
 

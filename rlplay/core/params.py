@@ -143,3 +143,14 @@ def with_value(config: Any, name: str, value: Any, *, running: bool = False) -> 
 
 def as_dict(config: Any) -> dict[str, Any]:
     return dataclasses.asdict(config)
+
+
+def parse_assignment(item: str, *, where: str, example: str) -> tuple[str, str]:
+    """``NAME=VALUE`` as typed (a ``--set`` flag, a race's settings): the setting's name (dashes as
+    underscores) and its value, still text. ``where`` and ``example`` make the one-line error."""
+    from rlplay.core.errors import RlplayError
+
+    name, eq, value = item.partition("=")
+    if not eq or not name.strip():
+        raise RlplayError(f"{where}: expected NAME=VALUE, e.g. {example}")
+    return name.strip().replace("-", "_"), value

@@ -21,16 +21,16 @@ from rlplay.core import agents
 from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
-from rlplay.core.scenes import Scene, bundled_names, load_scene
-from rlplay.core.session import Session
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import Scene, bundled_names, load_scene
 from rlplay.tui.engine import Engine, Job
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
 
 if TYPE_CHECKING:
-    from rlplay.core.race import Contestant, Race
-    from rlplay.core.scene_edit import SceneDraft
+    from rlplay.core.race.runner import Contestant, Race
+    from rlplay.core.world.editing import SceneDraft
 
 def _is_race(screen: Screen) -> bool:
     """Whether ``screen`` is the race screen, without importing it (that module waits until a race starts)."""
@@ -217,7 +217,7 @@ class RlplayApp(App):
         if not scene.is_grid:
             self.notify("The editor edits grid worlds", timeout=3)
             return
-        from rlplay.core.scene_edit import SceneDraft  # tomlkit: only when editing
+        from rlplay.core.world.editing import SceneDraft  # tomlkit: only when editing
         from rlplay.tui.screens.editor import EditorScreen
 
         draft = self.draft
@@ -253,7 +253,9 @@ class RlplayApp(App):
 
     def start_race(self, contestants: list[Contestant]) -> None:
         """Pause this session and race ``contestants`` on a screen of their own; x comes back here."""
-        from rlplay.core.race import Race  # races are rare: not on the first frame's bill
+        from rlplay.core.race.runner import (
+            Race,  # races are rare: not on the first frame's bill
+        )
         from rlplay.tui.screens.race import RaceScreen
 
         self.pause()
@@ -265,7 +267,7 @@ class RlplayApp(App):
         self.push_screen(RaceScreen(self.race))
 
     def race_against(self, algo: str, settings: str, seeds: str) -> None:
-        from rlplay.core.race import against
+        from rlplay.core.race.runner import against
 
         try:
             contestants = against(self.session, algo, settings, seeds)

@@ -10,8 +10,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
-    from rlplay.core.scene_edit import SceneDraft
-    from rlplay.core.scenes import Scene
+    from rlplay.core.world.editing import SceneDraft
+    from rlplay.core.world.scenes import Scene
     from rlplay.tui.engine import Engine
 
 

@@ -17,8 +17,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from rlplay.core.session import Session
-
+from rlplay.core.run.session import Session
 
 FAIR_PERIOD = 0.010  # seconds of training between two naps
 FAIR_NAP = 0.0002  # seconds the trainer lets go of the GIL at each nap

@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING
 from rlplay.tui.widgets.palette import fmt
 
 if TYPE_CHECKING:
-    from rlplay.core.evaluation import EvalRecord
-    from rlplay.core.scenes import Scene
-    from rlplay.core.session import Session
+    from rlplay.core.run.evaluation import EvalRecord
+    from rlplay.core.run.session import Session
+    from rlplay.core.world.scenes import Scene
 
 # Env steps between evaluations when keep-best is turned on in a scene that sets no eval_every:
 # a grid learns in a few thousand steps, a gym env in tens of thousands.

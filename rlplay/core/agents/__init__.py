@@ -13,7 +13,7 @@ from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.params import build_config
 
 if TYPE_CHECKING:
-    from rlplay.core.scenes import Scene
+    from rlplay.core.world.scenes import Scene
 
 __all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "make_config", "fit_problem"]
 

@@ -69,6 +69,7 @@ class ActorCritic(PolicyAgent):
 
     def _update(self) -> float:
         import torch
+
         from rlplay.core.agents import _torch
 
         cfg = self.config

@@ -162,6 +162,7 @@ class DQN(DeepAgent):
 
     def _gradient_step(self) -> float:
         import torch
+
         from rlplay.core.agents import _torch
 
         cfg = self.config

@@ -71,6 +71,7 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
 
     def _update(self) -> float:
         import torch
+
         from rlplay.core.agents import _torch
 
         cfg = self.config

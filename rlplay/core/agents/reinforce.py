@@ -68,6 +68,7 @@ class Reinforce(PolicyAgent):
 
     def _update(self) -> float:
         import torch
+
         from rlplay.core.agents import _torch
 
         cfg = self.config

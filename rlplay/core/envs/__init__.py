@@ -8,7 +8,7 @@ import gymnasium as gym
 from rlplay.core.envs.discrete_tuple import FlattenDiscreteTuple, is_discrete_tuple
 from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.scenes import GridSpec, Scene
+from rlplay.core.world.scenes import GridSpec, Scene
 
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 

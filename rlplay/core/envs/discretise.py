@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 
 from rlplay.core.errors import SceneError
-from rlplay.core.scenes import Scene
+from rlplay.core.world.scenes import Scene
 
 # Velocities of CartPole are unbounded; these ranges cover what a balancing pole sees.
 KNOWN_BOUNDS = {

@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
 
-from rlplay.core.scenes import STEPS, GridSpec, Scene, load_scene
+from rlplay.core.world.scenes import STEPS, GridSpec, Scene, load_scene
 
 Transition = tuple[float, int, float, bool]  # (probability, next_state, reward, terminated)
 

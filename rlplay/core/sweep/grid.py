@@ -1,7 +1,7 @@
 """A sweep's grid: algorithms × every setting's list of values × seeds, one ``rlplay train`` run each.
 
 :class:`SweepSpec` is what ``rlplay sweep`` was asked; :meth:`SweepSpec.expand` turns it into
-:class:`~rlplay.core.training.RunSpec`\\ s whose ``labels`` are the grid point. A run's id comes
+:class:`~rlplay.core.run.training.RunSpec`\\ s whose ``labels`` are the grid point. A run's id comes
 from its labels alone, so the same grid point has the same id (and metrics file name) in every
 session, which is what ``--resume`` relies on.
 """
@@ -16,11 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from rlplay.core.errors import RlplayError
-from rlplay.core.scenes import Scene, load_scene, parse_scene
-from rlplay.core.training import RunSpec
+from rlplay.core.run.training import BUDGET_FIELDS, RunSpec
+from rlplay.core.world.scenes import Scene, load_scene, parse_scene
 
-# RunSpec fields a sweep passes to every run unchanged (None: the scene's own).
-BUDGET_FIELDS = ("episodes", "steps", "eval_episodes", "eval_every", "checkpoint_episodes", "stop_on_solved", "keep_best")
 MAX_RUNS = 100_000  # a typo such as --seeds 0-9999999 should not build ten million specs
 _SAFE = re.compile(r"[^A-Za-z0-9._=+-]")
 

@@ -18,8 +18,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from rlplay.core.run.training import RunSpec
 from rlplay.core.sweep.runner import Outcome, failed, run_one
-from rlplay.core.training import RunSpec
 
 _stop_event: Any = None  # in a worker: the parent's "stop now" event
 

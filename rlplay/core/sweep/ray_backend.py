@@ -15,8 +15,8 @@ import socket
 from typing import Any
 
 from rlplay.core.errors import RlplayError
+from rlplay.core.run.training import RunSpec
 from rlplay.core.sweep.runner import Outcome, failed, run_one
-from rlplay.core.training import RunSpec
 
 INSTALL_HINT = "pip install 'rlplay[ray]'"
 

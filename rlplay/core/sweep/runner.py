@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
 from rlplay.core.errors import RlplayError
+from rlplay.core.run.training import RunSpec, run_training
 from rlplay.core.sweep.grid import run_id
 from rlplay.core.sweep.store import SweepDir
-from rlplay.core.training import RunSpec, run_training
 
 Outcome = dict[str, Any]  # {"record": the runs.jsonl line, "metrics": bytes or None}
 

@@ -20,8 +20,8 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from rlplay.core.run.training import RunSpec
 from rlplay.core.sweep.grid import config_labels, run_id
-from rlplay.core.training import RunSpec
 
 BOOTSTRAP_SEED = 0
 CURVE_POINTS = 50

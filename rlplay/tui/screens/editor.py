@@ -1,6 +1,6 @@
 """The scene editor: paint a grid world, set its rewards and settings, then play it or save it.
 
-Everything it edits is a :class:`~rlplay.core.scene_edit.SceneDraft`; after each change the
+Everything it edits is a :class:`~rlplay.core.world.editing.SceneDraft`; after each change the
 draft is checked by the same function as ``rlplay check``, and the screen shows that check's
 message under the map, marks the cells or the field it names, and refuses to play or save
 until it is fixed.
@@ -19,7 +19,7 @@ from textual.screen import Screen
 from textual.widgets import Footer, Header, Input, Label, Static
 
 from rlplay.core.errors import RlplayError
-from rlplay.core.scene_edit import FIELDS, SceneDraft, base_cell
+from rlplay.core.world.editing import FIELDS, SceneDraft, base_cell
 from rlplay.tui.controls import AppControls
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt
 from rlplay.tui.widgets.map_editor import MapEditor

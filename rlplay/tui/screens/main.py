@@ -25,8 +25,14 @@ from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, nudged
-from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView, tuple_text
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
+from rlplay.tui.widgets.gym_views import (
+    AnsiView,
+    CartPoleView,
+    ObservationView,
+    TupleStateView,
+    tuple_text,
+)
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
@@ -34,7 +40,7 @@ from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
-    from rlplay.core.session import Session, Snapshot
+    from rlplay.core.run.session import Session, Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 OBS_LABELS = {  # gymnasium documents what each number is; these are its names

@@ -1,7 +1,7 @@
 """The race screen: every contestant's world, one plot of all of them, a table, and the selected
 contestant's settings.
 
-The race's runs train in worker processes (:mod:`rlplay.core.race`); this screen only sends them
+The race's runs train in worker processes (:mod:`rlplay.core.race.runner`); this screen only sends them
 commands and, on a timer, takes in their updates and redraws what changed. Space trains or
 pauses all, ``n``/``e`` step all by hand, ``c`` picks the contestant whose settings the panel
 edits (and whose changes the plot marks), ``s`` the seed its world shows, ``x`` ends the race.
@@ -25,7 +25,7 @@ from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.errors import HyperparameterError
 from rlplay.core.params import specs
-from rlplay.core.race import Race
+from rlplay.core.race.runner import Race
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged, show_value
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable

@@ -1,6 +1,6 @@
 """The editor's map: a cursor to move with the arrows or the mouse, and cells to paint.
 
-It draws a :class:`~rlplay.core.scene_edit.SceneDraft` with the playground's glyphs and colours
+It draws a :class:`~rlplay.core.world.editing.SceneDraft` with the playground's glyphs and colours
 and edits it on keys and clicks; after every change it posts :class:`MapEditor.Edited`, after a
 move :class:`MapEditor.Moved`, and the screen redraws its panels.
 """
@@ -17,7 +17,7 @@ from textual.message import Message
 from textual.widget import Widget
 
 from rlplay.core.errors import RlplayError
-from rlplay.core.scene_edit import KIND_CHARS, SceneDraft
+from rlplay.core.world.editing import KIND_CHARS, SceneDraft
 from rlplay.tui.widgets.grid_view import FIXED, GLYPHS, PLAIN, WALL
 
 CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell
@@ -156,7 +156,7 @@ class MapEditor(Widget, can_focus=True):
         self.action_paint(self.brush)
 
     def action_on_enter(self) -> None:
-        from rlplay.core.scenes import ON_ENTER
+        from rlplay.core.world.scenes import ON_ENTER
 
         cell = self.draft.cell(*self.cursor)
         after = ON_ENTER[(ON_ENTER.index(cell.on_enter) + 1) % len(ON_ENTER)] if cell is not None else "none"

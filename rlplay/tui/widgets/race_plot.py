@@ -15,7 +15,7 @@ from typing import Any, Sequence
 import numpy as np
 from textual_plotext import PlotextPlot
 
-from rlplay.core.race import Curve
+from rlplay.core.race.runner import Curve
 from rlplay.core.sweep.stats import y_limits
 from rlplay.tui.widgets.reward_plot import thin
 

@@ -1,0 +1,15 @@
+"""``rlplay edit``: the scene editor."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def run(args: argparse.Namespace) -> int:
+    from rlplay.core.world.editing import SceneDraft
+
+    draft = SceneDraft.open(args.scene)
+    from rlplay.tui.app import editor_app
+
+    editor_app(draft).run()
+    return 0

@@ -1,0 +1,98 @@
+"""``rlplay race``: contestants on the same scene and seeds, in the playground or headless.
+
+The contestants are ``--algos`` × each ``--set`` list, as a sweep's configurations (the same
+flags, parsed the same way); every contestant × seed is exactly the ``rlplay train`` run with
+that seed. In the playground the race trains on every core while you watch; ``--headless``
+trains every run to its budget and prints the table.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict
+from typing import Any
+
+from rlplay.core.errors import RlplayError
+
+
+def race_contestants(args: Any):
+    """The contestants the flags ask for, every value checked before any process starts."""
+    from rlplay.cli.flags import sweep_spec
+    from rlplay.core.race.runner import contestants, race_seeds
+
+    seeds = race_seeds(args.seeds)
+    args.seeds = ",".join(str(s) for s in seeds)  # a count becomes the seeds it means
+    return contestants(sweep_spec(args))
+
+
+def run(args: Any) -> int:
+    if args.workers is not None and args.workers < 1:
+        raise RlplayError(f"--workers: expected a whole number >= 1, got {args.workers}")
+    field = race_contestants(args)
+    if args.headless:
+        return _headless(args, field)
+    from rlplay.tui.app import RlplayApp
+
+    first = field[0].runs[0]
+    RlplayApp(first.session(), race=field, race_workers=args.workers, race_metrics=args.metrics).run()
+    return 0
+
+
+def _headless(args: Any, field) -> int:
+    from rlplay.core.race.runner import Race
+
+    scene = field[0].runs[0].scene()
+    if all(v is None for v in field[0].runs[0].budget(scene)):
+        raise RlplayError(f"--headless: {scene.source} has no budget; add --episodes N or --steps N")
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    race = Race(field, workers=args.workers, metrics_dir=args.metrics)
+    t0 = time.perf_counter()
+    bar = Progress(TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[steps]:,} steps"),
+                   TimeElapsedColumn(), console=Console(stderr=True), disable=args.quiet, refresh_per_second=4)
+    task = bar.add_task("runs", total=len(race.states), steps=0)
+    try:
+        with bar:
+            race.train()
+            while not race.done:
+                race.settle()
+                if race.errors:
+                    raise RlplayError(race.errors[0])
+                bar.update(task, completed=sum(s.done for s in race.states), steps=race.steps)
+                time.sleep(0.2)
+    except KeyboardInterrupt:
+        print("stopped by Ctrl-C", file=sys.stderr)
+        return 130
+    finally:
+        race.close()
+    rows = [race.row(c) for c in range(len(field))]
+    if args.json:
+        print(json.dumps({"scene": scene.name, "solved": scene.solved, "seeds": list(field[0].seeds),
+                          "wall_seconds": round(time.perf_counter() - t0, 2),
+                          "contestants": [asdict(row) for row in rows]}))
+    else:
+        print(table_text(rows, scene.solved))
+    return 1 if any(row.errors for row in rows) else 0
+
+
+def table_text(rows, solved: float | None) -> str:
+    """The race table as plain text (the playground draws the same columns)."""
+    from rlplay.core.race.runner import TABLE_HEADER, cells
+
+    header = TABLE_HEADER
+    lines = [header] + [cells(row) for row in rows]
+    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
+    text = ["  ".join(cell.ljust(w) if i == 0 else cell.rjust(w) for i, (cell, w) in enumerate(zip(line, widths)))
+            for line in lines]
+    if solved is not None:
+        text.append(f"solved level {solved:g}; returns are mean over seeds, the range is the seeds' lowest and highest")
+    return "\n".join(text)

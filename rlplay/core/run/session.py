@@ -1,0 +1,500 @@
+"""The engine: owns the env, the agent and their RNGs; steps, runs episodes, keeps metrics.
+
+A UI never trains and a trainer thread never touches a widget. The trainer calls :meth:`run`
+(or :meth:`step` for a hand step); the session publishes an immutable :class:`Snapshot` at most
+``publish_hz`` times a second into ``session.snapshot``, which a UI polls. Hyperparameter changes
+from another thread are validated at once and applied between two steps.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
+
+import numpy as np
+
+from rlplay.core import agents
+from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.envs import make_env, step_limit
+from rlplay.core.errors import AgentFileError, RlplayError
+from rlplay.core.optimum import Optimum, Report, Reporter, for_env
+from rlplay.core.params import specs, with_value
+from rlplay.core.run.agent_file import read_agent_file, write_agent_file
+from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed
+from rlplay.core.run.metrics import EpisodeRecord, RunStats
+from rlplay.core.world.scenes import Scene, parse_scene
+
+EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit of its own
+TRAIL_LENGTH = 400
+
+
+class StepResult(NamedTuple):
+    """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
+
+    transition: Transition
+    update: Update
+    episode: EpisodeRecord | None
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """An immutable picture of a session, safe to read from any thread."""
+
+    version: int
+    scene: str
+    algo: str
+    seed: int
+    episodes: int  # finished episodes
+    steps: int  # total env steps
+    episode_steps: int  # steps into the current episode
+    episode_return: float
+    obs: Any  # the current observation
+    last_return: float | None
+    mean_return_100: float | None
+    best_return: float | None
+    epsilon: float | None
+    steps_per_second: float
+    hyperparameters: Mapping[str, Any]
+    view: AgentView
+    trail: tuple[int, ...]  # states visited this episode (discrete worlds)
+    history: tuple[tuple[int, ...], tuple[float, ...]]  # downsampled (episode, mean return)
+    markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
+    last_step: StepResult | None = None  # the last hand step, for the inspector
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
+    solved_at_steps: int | None = None
+    best_eval: EvalRecord | None = None  # the best evaluation so far
+    keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
+    kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
+    optimum: Optimum | None = None  # the world's exact optimum, once found (see Session.find_optimum)
+    optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
+
+
+def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
+    if stop is None:
+        return lambda: False
+    if isinstance(stop, threading.Event):
+        return stop.is_set
+    return stop
+
+
+class Session:
+    def __init__(self, scene: Scene, algo: str | None = None, params: Mapping[str, Any] | None = None,
+                 seed: int | None = None) -> None:
+        self.scene = scene
+        self.algo = algo or scene.algo
+        if self.algo not in agents.ALGORITHMS:
+            raise RlplayError(f"unknown algorithm {self.algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+        cls = agents.agent_class(self.algo)
+        # A scene's preset belongs to its own algorithm; another algorithm keeps the settings it shares.
+        preset = dict(scene.agent) if self.algo == scene.algo else {
+            k: v for k, v in scene.agent.items() if k in specs(cls.Config)}
+        preset.update(params or {})
+        self.params = preset  # what was asked for, for saving and resetting
+        config = agents.make_config(self.algo, preset)
+        self.seed = scene.seed if seed is None else int(seed)
+        self.env = make_env(scene, discrete_obs=cls.tabular)
+        self.step_limit = step_limit(self.env)
+        unwrapped = self.env.unwrapped
+        self.world = World(
+            observation_space=self.env.observation_space,
+            action_space=self.env.action_space,
+            action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
+            model=getattr(unwrapped, "P", None),
+        )
+        # Independent streams for env and agent, both from the one seed.
+        env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
+        self.agent: Agent = cls(self.world, config, seed=int(agent_seed))
+        self._tracks_trail = self.world.n_states is not None  # discrete states: keep the episode's trail
+        self._env_seed = int(env_seed)
+        self.stats = RunStats()
+        self.evaluations = Evaluations(eval_plan(scene))
+        self.total_steps = 0
+        self._pending: list[tuple[str, Any]] = []
+        self._lock = threading.Lock()
+        self._version = 0
+        self._rate = 0.0
+        # Set by the UI thread, read by the trainer: obs -> the states on screen (None: all); compare with π*?
+        self.watch: Callable[[Any], Sequence[int]] | None = None
+        self.report_optimum = False
+        self.known_optimum: Optimum | None = None
+        self._reports = Reporter()
+        self._start_episode(seed=self._env_seed)
+        self.snapshot: Snapshot = self._make_snapshot(None)
+
+    # --- episodes --------------------------------------------------------------------------
+    def _start_episode(self, seed: int | None = None) -> None:
+        self.obs, _ = self.env.reset(seed=seed)
+        self.episode_steps = 0
+        self.episode_return = 0.0
+        self._loss_sum = 0.0
+        self._loss_n = 0
+        self.trail: deque[int] = deque(maxlen=TRAIL_LENGTH)
+        if self._tracks_trail:
+            self.trail.append(int(self.obs))
+
+    def _finish_episode(self, terminated: bool) -> EpisodeRecord:
+        record = EpisodeRecord(
+            episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
+            epsilon=self.agent.epsilon, steps=self.total_steps, terminated=terminated,
+            loss=self._loss_sum / self._loss_n if self._loss_n else None,
+        )
+        self.stats.add(record)
+        self.agent.end_episode()
+        self._start_episode()
+        return record
+
+    # --- stepping --------------------------------------------------------------------------
+    def step(self) -> StepResult:
+        """One env step with learning: exactly what training does, with what happened returned."""
+        if self._pending:
+            self._apply_pending()
+        if self.evaluations.due(self.total_steps):  # one a pause cut short
+            self.evaluate_now()
+        result = self._step()
+        if self.evaluations.due(self.total_steps):
+            self.evaluate_now()
+        self.snapshot = self._make_snapshot(result)
+        return result
+
+    def _step(self) -> StepResult:
+        obs = self.obs
+        action = self.agent.act(obs)
+        next_obs, reward, terminated, truncated, _ = self.env.step(action)
+        t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
+        update = self.agent.learn(t)
+        if update.loss is not None:
+            self._loss_sum += update.loss
+            self._loss_n += 1
+        self.total_steps += 1
+        self.episode_steps += 1
+        self.episode_return += t.reward
+        if terminated or truncated:
+            return StepResult(t, update, self._finish_episode(t.terminated))
+        self.obs = next_obs
+        if self._tracks_trail:
+            self.trail.append(int(next_obs))
+        return StepResult(t, update, None)
+
+    def run(self, stop: Callable[[], bool] | threading.Event | None = None, *, episodes: int | None = None,
+            steps: int | None = None, on_episode: Callable[[EpisodeRecord], None] | None = None,
+            on_eval: Callable[[EvalRecord], None] | None = None,
+            publish_hz: float = 30.0, rate: float | None = None) -> int:
+        """Train until ``stop`` says so, or ``episodes`` more episodes end, or ``steps`` more steps,
+        or (with the plan's ``stop_on_solved``) an evaluation reaches the solved level.
+
+        ``rate`` (steps per second) slows training down to be watched; None is flat out.
+        ``stop`` is checked at least every 64 steps and at every episode end. Evaluations due by
+        the plan run between steps; their time is not training time. Returns steps taken.
+        """
+        should_stop = _stopper(stop)
+        period = 1.0 / publish_hz if publish_hz > 0 else math.inf
+        nap = threading.Event().wait
+        evals = self.evaluations
+        start_steps, start_episodes = self.total_steps, self.stats.episodes
+        eval_seconds_before = evals.seconds
+        t0 = last_publish = time.perf_counter()
+        done = 0
+
+        def evaluate_if_due() -> None:
+            if evals.due(self.total_steps):
+                record = self.evaluate_now(should_stop)
+                if record is not None and on_eval is not None:
+                    on_eval(record)
+
+        evaluate_if_due()  # one a pause cut short runs first, at the step it was due
+        while not should_stop() and not evals.stop_now:
+            chunk = 1 if rate else 64
+            if evals.next_at is not None:  # end the chunk on the step an evaluation is due
+                chunk = max(1, min(chunk, evals.next_at - self.total_steps))
+            budget_reached = False
+            for _ in range(chunk):
+                if self._pending:
+                    self._apply_pending()
+                result = self._step()
+                done += 1
+                if result.episode is not None:
+                    if on_episode is not None:
+                        on_episode(result.episode)
+                    if episodes is not None and self.stats.episodes - start_episodes >= episodes:
+                        budget_reached = True
+                        break
+                    if should_stop():
+                        break
+                if steps is not None and done >= steps:
+                    budget_reached = True
+                    break
+            evaluate_if_due()
+            if budget_reached:
+                break
+            now = time.perf_counter()
+            if now - last_publish >= period:
+                self._rate = done / max(now - t0 - (evals.seconds - eval_seconds_before), 1e-9)
+                self.snapshot = self._make_snapshot(None, watched=True)
+                last_publish = now
+            if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
+                wake = time.perf_counter() + 1.0 / rate
+                while not should_stop() and (left := wake - time.perf_counter()) > 0:
+                    nap(min(left, 0.02))
+        elapsed = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)
+        if done and elapsed > 0:
+            self._rate = done / elapsed
+        self.snapshot = self._make_snapshot(None)
+        return self.total_steps - start_steps
+
+    # --- hyperparameters -------------------------------------------------------------------
+    def set_hyperparameter(self, name: str, value: Any) -> Any:
+        """Validate now (raises HyperparameterError), apply between the next two steps. Thread-safe."""
+        checked = with_value(self.agent.config, name, value, running=True)
+        value = getattr(checked, name)
+        with self._lock:
+            self._pending.append((name, value))
+        return value
+
+    def _apply_pending(self) -> None:
+        with self._lock:
+            pending, self._pending = self._pending, []
+        for name, value in pending:
+            self.agent.set(name, value)
+            self.params[name] = value
+            self.stats.markers.append((self.stats.episodes, f"{name}={value:g}" if isinstance(value, float) else f"{name}={value}"))
+
+    def hyperparameters(self) -> dict[str, Any]:
+        return self.agent.hyperparameters()
+
+    # --- evaluation ------------------------------------------------------------------------
+    def evaluate(self, episodes: int = 10, seed: int | None = None, *, stream: int = FINAL, first: int = 0) -> list[float]:
+        """Greedy returns on a fresh env (training env and RNGs untouched), each capped at the step limit.
+
+        Episode ``i`` resets with seed ``seed + i`` when a seed is given, else with the run's own
+        seed from ``stream`` (see :mod:`rlplay.core.run.evaluation`): the after-training evaluation and
+        the checkpoints while training never share an episode with each other or with training.
+        """
+        seeds = [seed + i if seed is not None else episode_seed(self.seed, stream, i) for i in range(first, first + episodes)]
+        return self._play_greedy(seeds, lambda: False) or []  # never stopped: always a list
+
+    def _play_greedy(self, seeds: list[int], stop: Callable[[], bool]) -> list[float] | None:
+        """One greedy episode per seed; None if ``stop`` said so first (checked every episode or lockstep)."""
+        if type(self.agent).greedy_batch is not Agent.greedy_batch:
+            return self._evaluate_in_lockstep(seeds, stop)
+        env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
+        cap = step_limit(env) or EVAL_CAP
+        greedy = self.agent.greedy
+        returns = []
+        try:
+            for episode_seed_ in seeds:
+                if stop():
+                    return None
+                obs, _ = env.reset(seed=episode_seed_)
+                total = 0.0
+                for _ in range(cap):
+                    obs, reward, terminated, truncated, _ = env.step(greedy(obs))
+                    total += float(reward)
+                    if terminated or truncated:
+                        break
+                returns.append(total)
+        finally:
+            env.close()
+        return returns
+
+    def _evaluate_in_lockstep(self, seeds: list[int], stop: Callable[[], bool], width: int = 50) -> list[float] | None:
+        """Up to ``width`` episodes at a time, one env each, all actions from one forward pass."""
+        returns: list[float] = []
+        for start in range(0, len(seeds), width):
+            envs = [make_env(self.scene, discrete_obs=type(self.agent).tabular) for _ in seeds[start:start + width]]
+            try:
+                obs = [env.reset(seed=s)[0] for env, s in zip(envs, seeds[start:])]
+                totals = [0.0] * len(envs)
+                live = list(range(len(envs)))
+                for _ in range(step_limit(envs[0]) or EVAL_CAP):
+                    if stop():
+                        return None
+                    still = []
+                    for i, action in zip(live, self.agent.greedy_batch([obs[i] for i in live])):
+                        obs[i], reward, terminated, truncated, _ = envs[i].step(action)
+                        totals[i] += float(reward)
+                        if not (terminated or truncated):
+                            still.append(i)
+                    live = still
+                    if not live:
+                        break
+                returns += totals
+            finally:
+                for env in envs:
+                    env.close()
+        return returns
+
+    def evaluate_now(self, stop: Callable[[], bool] = lambda: False) -> EvalRecord | None:
+        """A checkpoint evaluation by the plan, recorded (and the state kept if it is the best).
+
+        Stopped part-way (a pause, quitting): nothing is recorded and it stays due, so it runs
+        again, on the same seeds, with the same result, when training goes on.
+        """
+        evals = self.evaluations
+        t0 = time.perf_counter()
+        seeds = [episode_seed(self.seed, CHECKPOINT, i) for i in range(evals.episodes_played, evals.episodes_played + evals.plan.episodes)]
+        returns = self._play_greedy(seeds, stop)
+        if returns is None:
+            evals.seconds += time.perf_counter() - t0
+            return None
+        state = self.agent.state_dict() if evals.plan.keep_best else None
+        record = evals.add(returns, self.total_steps, self.stats.episodes, state)
+        evals.seconds += time.perf_counter() - t0
+        return record
+
+    def set_eval_plan(self, plan: EvalPlan) -> None:
+        """Change when and how this session evaluates (the next evaluation counts from now)."""
+        self.evaluations.set_plan(plan, self.total_steps)
+
+    def restore_best(self) -> EvalRecord | None:
+        """Put back the learned state of the best evaluation, if one was kept; the record, or None."""
+        evals = self.evaluations
+        if evals.best_state is None:
+            return None
+        self.agent.load_state_dict(evals.best_state)
+        self.snapshot = self._make_snapshot(None)
+        return evals.kept
+
+    # --- the exact optimum -----------------------------------------------------------------
+    @property
+    def gamma(self) -> float:
+        return float(getattr(self.agent.config, "gamma", 1.0))
+
+    def optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
+        """The exact optimum for the agent's γ (None: no model, or stopped); once per world and γ, never on a UI thread."""
+        return for_env(self.env, self.gamma, self.step_limit or EVAL_CAP, key=(self.scene.source, self.scene.text), stop=stop)
+
+    def find_optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
+        """:meth:`optimum`, kept for the snapshots (``snapshot.optimum``) and published."""
+        if self._pending:
+            self._apply_pending()  # a γ just typed in
+        found = self.optimum(stop)
+        if found is not None:
+            self.known_optimum, self._reports = found, Reporter()
+            self.snapshot = self._make_snapshot(self.snapshot.last_step)
+        return found
+
+    # --- snapshots -------------------------------------------------------------------------
+    def _make_snapshot(self, last_step: StepResult | None, watched: bool = False) -> Snapshot:
+        """``watched`` (training): copy only the states the UI shows; on a big world a full copy costs more than the steps."""
+        self._version += 1
+        stats = self.stats
+        watch = self.watch if watched else None
+        view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))
+        for array in (view.q_table, view.values, view.greedy, view.policy):
+            if array is not None:
+                array.flags.writeable = False  # agents hand out copies; readers must not edit them
+        return Snapshot(
+            version=self._version, scene=self.scene.name, algo=self.algo, seed=self.seed,
+            episodes=stats.episodes, steps=self.total_steps, episode_steps=self.episode_steps,
+            episode_return=self.episode_return, obs=_frozen(self.obs),
+            last_return=stats.last.ret if stats.last else None, mean_return_100=stats.mean_recent,
+            best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
+            steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
+            view=view, trail=tuple(self.trail), history=stats.history.points(),
+            markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
+            evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
+            best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
+            kept_eval=self.evaluations.kept, optimum=self.known_optimum,
+            optimum_report=self._optimum_report(watched),
+        )
+
+    def _optimum_report(self, watched: bool) -> Report | None:
+        opt = self.known_optimum
+        if not self.report_optimum or opt is None or opt.gamma != self.gamma:
+            return None
+        return self._reports.get(opt, self.agent, fresh=not watched)
+
+    def _extra(self) -> dict[str, Any]:
+        # A discretised env's own observation, so a view can draw the real state (the cart and pole).
+        raw = getattr(self.env, "last_raw", None)
+        return {"raw_obs": _frozen(np.asarray(raw, dtype=np.float64))} if raw is not None else {}
+
+    def publish(self) -> Snapshot:
+        """Make a fresh snapshot now (e.g. after a change while paused)."""
+        if self._pending:
+            self._apply_pending()
+        self.snapshot = self._make_snapshot(self.snapshot.last_step)
+        return self.snapshot
+
+    def restore_counters(self, episodes: int, steps: int) -> None:
+        """Carry on a loaded agent's episode and step counts (its return history is not saved)."""
+        self.stats.episodes = episodes
+        self.total_steps = steps
+        self.evaluations.schedule(steps)
+
+    def policy_update(self) -> str:
+        """Policy iteration's greedy improvement now, before evaluation has converged (the u key)."""
+        update = getattr(self.agent, "policy_update", None)
+        if update is None:
+            raise RlplayError(f"{self.algo} has no policy update; policy-iteration has")
+        note = update().note
+        self.publish()
+        return note
+
+    def close(self) -> None:
+        self.env.close()
+
+    # --- save and load ---------------------------------------------------------------------
+    def save(self, path: str, *, best: bool = False) -> None:
+        """Write the agent to ``path``; ``best``: the best evaluation's kept state instead, if there is one."""
+        evals = self.evaluations
+        use_best = best and evals.best_state is not None
+        state = evals.best_state if use_best else self.agent.state_dict()
+        episodes, steps = evals.best_counters if use_best else (self.stats.episodes, self.total_steps)
+        meta = {
+            "algo": self.algo, "seed": self.seed, "hyperparameters": self.agent.hyperparameters(), "params": self.params,
+            "scene": {"name": self.scene.name, "source": self.scene.source, "text": self.scene.text},
+            "counters": {"episodes": episodes, "steps": steps},
+        }
+        write_agent_file(path, meta, state)
+
+    @classmethod
+    def load(cls, path: str, algo: str | None = None) -> "Session":
+        """A session around a saved agent (AgentFileError for anything that is not one).
+
+        ``algo``: another algorithm, started fresh on the saved scene and given the saved state
+        (``policy-evaluation`` evaluates the saved agent's greedy policy).
+        """
+        if algo is not None and algo not in agents.ALGORITHMS:
+            raise RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+        meta, state = read_agent_file(path)
+        try:
+            info = meta["scene"]
+            scene = parse_scene(info["text"], source=f"{path} (scene {info['name']})", name=info["name"])
+            if algo is not None and algo != meta["algo"]:
+                session = cls(scene, algo=algo, params={k: v for k, v in meta["hyperparameters"].items()
+                                                        if k in specs(agents.agent_class(algo).Config)}, seed=meta["seed"])
+                session.agent.load_state_dict(state)
+                session.publish()
+                return session
+            session = cls(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
+            session.params = dict(meta.get("params", meta["hyperparameters"]))
+            session.agent.load_state_dict(state)
+            session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
+        except RlplayError as exc:
+            raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
+        except (KeyError, TypeError, ValueError) as exc:
+            raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
+        session.publish()
+        return session
+
+
+def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
+    """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
+    plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
+            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
+    plan.update({k: v for k, v in changes.items() if v is not None})
+    return EvalPlan(**plan)
+
+
+def _frozen(obs: Any) -> Any:
+    if isinstance(obs, np.ndarray):
+        out = obs.copy()
+        out.flags.writeable = False
+        return out
+    return obs

@@ -1,0 +1,210 @@
+"""Deep agents: they learn on small budgets, are deterministic by seed, save and load, stop on NaN."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from rlplay.core.agents.base import Transition
+from rlplay.core.errors import DivergenceError, HyperparameterError
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import load_scene
+
+DEEP = ("dqn", "reinforce", "actor-critic")
+
+# Small, fast settings for the 24-cell gridworld (one-hot observations).
+GRID_DQN = {"hidden_units": 64, "learning_starts": 200, "train_freq": 1, "target_update": 100, "epsilon": 1.0,
+            "epsilon_min": 0.05, "exploration_steps": 2000, "batch_size": 32, "lr": 1e-3, "buffer_size": 10_000}
+GRID_A2C = {"hidden_units": 64, "n_steps": 8, "lr": 3e-3, "entropy_coef": 0.01, "gae_lambda": 0.95}
+
+
+def grid_optimum(scene) -> float:
+    """The optimal greedy return on the scene, from value iteration on its exact model."""
+    planner = Session(scene, algo="value-iteration", seed=0)
+    planner.run(steps=500)
+    assert planner.agent.converged
+    return planner.evaluate(1)[0]
+
+
+@pytest.mark.parametrize(("algo", "params", "steps"), [("dqn", GRID_DQN, 4000), ("actor-critic", GRID_A2C, 6000)])
+def test_learns_gridworld_optimum(algo, params, steps):
+    scene = load_scene("gridworld")
+    best = grid_optimum(scene)
+    session = Session(scene, algo=algo, params=params, seed=0)
+    assert session.evaluate(1)[0] < best  # the untrained network does not already know the way
+    session.run(steps=steps)
+    assert session.evaluate(1)[0] == best
+
+
+def test_reinforce_improves_on_cartpole():
+    session = Session(load_scene("cartpole-reinforce"), seed=0)
+    before = float(np.mean(session.evaluate(10)))
+    session.run(steps=15_000)
+    after = float(np.mean(session.evaluate(10)))
+    assert after >= 3 * before and after >= 150, (before, after)
+
+
+def short_run(algo: str, seed: int, steps: int = 600) -> list[str]:
+    params = GRID_DQN if algo == "dqn" else {"hidden_units": 32}
+    session = Session(load_scene("gridworld"), algo=algo, params=params, seed=seed)
+    records: list[str] = []
+    session.run(steps=steps, on_episode=lambda r: records.append(json.dumps(r.to_json())))
+    return records
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_same_seed_same_metrics(algo):
+    first, second = short_run(algo, 3), short_run(algo, 3)
+    assert first and first == second
+    assert short_run(algo, 4) != first
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_save_load_evaluate_round_trip(algo, tmp_path):
+    session = Session(load_scene("cartpole"), algo=algo, params={"hidden_units": 32, "learning_starts": 100} if algo == "dqn" else {"hidden_units": 32}, seed=1)
+    session.run(steps=1500)
+    path = tmp_path / "agent.rlplay"
+    session.save(str(path))
+    loaded = Session.load(str(path))
+    assert loaded.algo == algo
+    assert loaded.evaluate(5, seed=7) == session.evaluate(5, seed=7)
+    for name, net in session.agent.networks.items():
+        for a, b in zip(net.state_dict().values(), loaded.agent.networks[name].state_dict().values()):
+            assert (a == b).all()
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_live_lr_reaches_the_optimiser_and_keeps_its_state(algo):
+    params = {"learning_starts": 10, "train_freq": 1} if algo == "dqn" else {"n_steps": 4} if algo == "actor-critic" else {}
+    session = Session(load_scene("gridworld"), algo=algo, params={"hidden_units": 16, **params}, seed=0)
+    session.run(episodes=2)
+    opt = session.agent.optimiser
+    steps_before = {id(p): float(s["step"]) for p, s in opt.state.items()}
+    assert steps_before
+    session.set_hyperparameter("lr", 1.5e-4)
+    session.run(episodes=2)
+    assert all(g["lr"] == 1.5e-4 for g in opt.param_groups)
+    assert session.agent.optimiser is opt
+    # Adam's moments carried on: its step counts grew from where they were, not from zero.
+    assert all(float(opt.state[p]["step"]) > steps_before[id(p)] for p in opt.state if id(p) in steps_before)
+
+
+def test_fixed_settings_are_validated_up_front_and_refused_mid_run():
+    scene = load_scene("cartpole")
+    with pytest.raises(HyperparameterError, match="batch_size"):
+        Session(scene, params={"batch_size": 512, "buffer_size": 256})
+    with pytest.raises(HyperparameterError, match="hidden_units"):
+        Session(scene, params={"hidden_units": 0})
+    session = Session(scene, seed=0)
+    with pytest.raises(HyperparameterError, match="fixed for a run"):
+        session.set_hyperparameter("hidden_units", 32)
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_nan_reward_stops_training_naming_the_step(algo):
+    params = {"learning_starts": 5, "train_freq": 1} if algo == "dqn" else {"n_steps": 1} if algo == "actor-critic" else {}
+    session = Session(load_scene("cartpole"), algo=algo, params={"hidden_units": 16, **params}, seed=0)
+    session.run(steps=30)
+    session.env = gym.wrappers.TransformReward(session.env, lambda r: math.nan)
+    with pytest.raises(DivergenceError, match=r"at step \d+") as caught:
+        session.run(steps=600)
+    step = int(str(caught.value).split("at step ")[1].split(":")[0])
+    assert 30 < step <= session.total_steps + 1
+
+
+def test_dqn_bootstraps_truncated_but_not_terminated():
+    session = Session(load_scene("cartpole"), params={"learning_starts": 0, "train_freq": 1, "hidden_units": 16}, seed=0)
+    agent = session.agent
+    obs = np.array([0.01, 0.0, 0.02, 0.0], dtype=np.float32)
+    nxt = np.array([0.02, 0.1, 0.01, -0.1], dtype=np.float32)
+    cut = agent.learn(Transition(obs, 0, 1.0, nxt, terminated=False, truncated=True))
+    expected = 1.0 + agent.config.gamma * float(agent.forward("target", nxt).max())
+    assert cut.td_target == pytest.approx(expected, rel=1e-5) and cut.td_target != 1.0
+    end = agent.learn(Transition(obs, 0, 1.0, nxt, terminated=True, truncated=False))
+    assert end.td_target == 1.0
+
+
+def test_gae_masks_episode_ends_and_bootstraps_truncation():
+    from rlplay.core.agents.actor_critic import gae
+
+    r = np.array([1.0, 1.0, 1.0])
+    v = np.array([0.5, 0.5, 0.5])
+    v2 = np.array([2.0, 3.0, 4.0])
+    # step 0 truncated (bootstraps 2.0, no flow back from step 1); step 2 terminated (no bootstrap)
+    a = gae(r, v, v2, terminated=np.array([0.0, 0.0, 1.0]), done=np.array([1.0, 0.0, 1.0]), gamma=0.9, lam=1.0)
+    assert a[0] == pytest.approx(1.0 + 0.9 * 2.0 - 0.5)
+    assert a[2] == pytest.approx(1.0 - 0.5)
+    assert a[1] == pytest.approx((1.0 + 0.9 * 3.0 - 0.5) + 0.9 * a[2])
+
+
+def test_reinforce_returns_are_discounted():
+    from rlplay.core.agents.reinforce import discounted
+
+    assert discounted([1.0, 1.0, 1.0], 0.5) == [1.75, 1.5, 1.0]
+    assert discounted([1.0], 0.5, tail=4.0) == [3.0]
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "foreign pickle"])
+def test_corrupt_network_state_is_a_clear_error(tmp_path, damage):
+    import pickle
+    import zipfile
+
+    from rlplay.core.errors import AgentFileError
+
+    session = Session(load_scene("gridworld"), algo="dqn", params={"hidden_units": 8}, seed=0)
+    session.run(steps=20)
+    good, bad = tmp_path / "good.rlplay", tmp_path / "bad.rlplay"
+    session.save(str(good))
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for name in zin.namelist():
+            data = zin.read(name)
+            if name == "torch.pt":
+                data = {"garbage": b"\x80\x02not a torch file" * 8, "truncated": data[: len(data) // 2],
+                        "foreign pickle": pickle.dumps(print, protocol=2)}[damage]
+            zout.writestr(name, data)
+    with pytest.raises(AgentFileError, match="corrupt"):
+        Session.load(str(bad))
+
+
+@pytest.mark.parametrize("algo", DEEP)
+def test_view_shows_what_the_ui_draws(algo):
+    session = Session(load_scene("gridworld"), algo=algo, params={"hidden_units": 16}, seed=0)
+    session.run(steps=50)
+    view = session.agent.view(session.obs)
+    n_states = session.world.n_states
+    assert view.values.shape == (n_states,) and view.greedy.shape == (n_states,)
+    assert set(view.greedy.tolist()) <= set(range(session.world.n_actions))
+    if algo == "dqn":
+        assert len(view.current["q"]) == session.world.n_actions
+        assert view.q_table.shape == (n_states, session.world.n_actions)
+        assert np.array_equal(view.greedy, view.q_table.argmax(axis=1))
+        assert {"loss", "replay", "target_sync_in", "epsilon"} <= set(view.stats)
+        assert view.stats["replay"] == 50 and view.stats["epsilon"] == session.agent.epsilon
+    else:
+        assert sum(view.current["probs"]) == pytest.approx(1.0)
+        assert isinstance(view.current["value"], float)  # the baseline (REINFORCE) or the critic
+
+
+def test_dqn_epsilon_falls_linearly_then_a_hand_set_value_holds():
+    session = Session(load_scene("cartpole"), params={"epsilon": 1.0, "epsilon_min": 0.1, "exploration_steps": 100,
+                                                     "learning_starts": 10_000, "hidden_units": 16}, seed=0)
+    session.run(steps=50)
+    assert session.agent.epsilon == pytest.approx(1.0 - 0.9 * 50 / 100)
+    session.run(steps=100)
+    assert session.agent.epsilon == pytest.approx(0.1)
+    session.set_hyperparameter("epsilon", 0.3)
+    session.run(steps=20)
+    assert session.agent.epsilon == 0.3
+
+
+def test_a_bad_fixed_setting_in_a_scene_names_file_and_field():
+    from rlplay.core.errors import SceneError
+    from rlplay.core.world.scenes import parse_scene, scenes_dir
+
+    text = (scenes_dir() / "cartpole.toml").read_text().replace("buffer_size = 100000", "buffer_size = 50")
+    with pytest.raises(SceneError, match=r"^bad\.toml: agent\.batch_size: expected at most buffer_size \(50\), got 64$"):
+        parse_scene(text, source="bad.toml", name="bad")
