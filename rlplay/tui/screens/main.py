@@ -22,17 +22,12 @@ from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
 from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
 from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, nudged
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
-from rlplay.tui.widgets.gym_views import (
-    AnsiView,
-    CartPoleView,
-    ObservationView,
-    TupleStateView,
-    tuple_text,
-)
+from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
@@ -40,51 +35,14 @@ from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
-    from rlplay.core.run.session import Session, Snapshot
+    from rlplay.core.run.session import Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
-OBS_LABELS = {  # gymnasium documents what each number is; these are its names
-    "Acrobot": ("cos θ1", "sin θ1", "cos θ2", "sin θ2", "θ̇1", "θ̇2"),
-    "MountainCar": ("position", "velocity"),
-    "LunarLander": ("x", "y", "ẋ", "ẏ", "angle", "ang. vel.", "left leg", "right leg"),
-}
 
 
 def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
     # priority: the key works even when a hyperparameter field has focus.
     return Binding(key, action, description, show=show, priority=True)
-
-
-def state_labeller(session: "Session"):
-    """How a state is named on screen: (row,col) on grids, the bin index or numbers otherwise."""
-    env = session.env
-    if isinstance(env, GridWorld):
-        ncols = env.ncols
-        return lambda s: f"{int(s) // ncols},{int(s) % ncols}"
-    if hasattr(env, "codec"):  # a Tuple observation flattened for a tabular agent: its parts
-        return tuple_text(session.scene.env.id, env.codec, short=True)
-
-    def label(s: Any) -> str:
-        if isinstance(s, np.ndarray):
-            return "[" + " ".join(f"{v:+.2f}" for v in np.ravel(s)[:4]) + ("…]" if s.size > 4 else "]")
-        return str(s)
-    return label
-
-
-# gymnasium envs name their actions only in their docs.
-KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1"),
-                 "Taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
-                 "FrozenLake": ("left", "down", "right", "up"), "CliffWalking": ("up", "right", "down", "left"),
-                 "Blackjack": ("stick", "hit")}
-
-
-def action_names(session: "Session") -> tuple[str, ...]:
-    names = session.world.action_names
-    env_id = getattr(session.scene.env, "id", "")
-    for prefix, known in KNOWN_ACTIONS.items():
-        if env_id.startswith(prefix) and len(known) == len(names):
-            return known
-    return names
 
 
 class MainScreen(Screen):
@@ -160,7 +118,7 @@ class MainScreen(Screen):
                     elif (ansi := AnsiView.make(scene)) is not None:
                         yield AnsiView(ansi, id="ansi")
                     else:
-                        yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
+                        yield ObservationView(observation_labels(scene.env.id), id="observation")
                 yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)

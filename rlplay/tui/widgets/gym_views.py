@@ -11,6 +11,7 @@ import numpy as np
 from rich.text import Text
 from textual.widget import Widget
 
+from rlplay.core.envs.labels import tuple_text
 from rlplay.tui.widgets.braille import Braille
 from rlplay.tui.widgets.palette import fmt
 
@@ -173,34 +174,6 @@ class ObservationView(Widget):
             text.append(f"{label:>10} ", "dim")
             text.append((fmt(float(value), 10) if isinstance(value, (int, float)) else str(value)) + "\n")
         return text
-
-
-def _card(value: int) -> str:
-    return "A" if value == 1 else str(value)
-
-
-def blackjack_parts(parts: Sequence[int]) -> str:
-    player, dealer, ace = parts
-    return f"player {player} · dealer {_card(dealer)} · {'usable ace' if ace else 'no usable ace'}"
-
-
-def blackjack_short(parts: Sequence[int]) -> str:
-    player, dealer, ace = parts
-    return f"{player} v {_card(dealer)}{' ace' if ace else ''}"
-
-
-# How the parts of a Tuple observation read, by env id prefix: (in full, in a table row).
-TUPLE_TEXT = {"Blackjack": (blackjack_parts, blackjack_short)}
-
-
-def tuple_text(env_id: str, codec: Any, short: bool = False):
-    """A function from a flattened state index to its parts as text."""
-    for prefix, (full, brief) in TUPLE_TEXT.items():
-        if env_id.startswith(prefix):
-            named = brief if short else full
-            return lambda s: named(codec.parts(s))
-    joiner = " " if short else " · "
-    return lambda s: joiner.join(f"obs[{i}] {v}" for i, v in enumerate(codec.parts(s)))
 
 
 class TupleStateView(Widget):
