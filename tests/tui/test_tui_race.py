@@ -71,6 +71,21 @@ async def test_a_setting_edit_goes_to_the_selected_contestant_only():
 
 
 @sync
+async def test_a_refused_setting_in_the_race_keeps_the_old_one_and_says_why():
+    app = race_app()
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, RaceScreen))
+        field = app.screen.query_one("#hp-epsilon")
+        field.focus()
+        await pilot.press("end", *["backspace"] * 8, "2", "enter")  # ε must be in [0, 1]
+        await pilot.pause()
+        assert field.value == "0.1"
+        assert app.race.hyperparameters(0)["epsilon"] == 0.1
+        assert "[0, 1]" in str(app.screen.query_one("#hp-error").render())
+        assert any("epsilon" in n.message and "[0, 1]" in n.message for n in app._notifications)
+
+
+@sync
 async def test_q_during_a_race_leaves_no_worker_behind():
     app = race_app()
     async with app.run_test(size=SIZE) as pilot:

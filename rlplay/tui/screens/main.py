@@ -25,7 +25,7 @@ from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
 from rlplay.core.params import specs
 from rlplay.tui.controls import AppControls
-from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, nudged
+from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
 from rlplay.tui.widgets.inspector import StepInspector
@@ -126,7 +126,8 @@ class MainScreen(Screen):
                 # imports them all); a new session lists them at once.
                 algorithms = self.rl_app.algorithms_for(scene) if self._listed else [session.algo]
                 panel = AgentPanel(session.algo, algorithms, specs(cls.Config),
-                                   session.snapshot.hyperparameters, cls.update_rule, id="agent")
+                                   lambda: self.session.snapshot.hyperparameters, self._set_hyperparameter,
+                                   cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
                 names = action_names(session)
@@ -335,47 +336,11 @@ class MainScreen(Screen):
         await self.rl_app.action_quit()
 
     # --- messages from the panels ----------------------------------------------------------
-    @on(HyperInput.Submitted)
-    def _typed(self, event: HyperInput.Submitted) -> None:
-        field = event.input
-        if isinstance(field, HyperInput):
-            self._set(field, event.value)
-
-    @on(HyperInput.Nudge)
-    def _nudge(self, event: HyperInput.Nudge) -> None:
-        field = event.field
-        current = self.session.snapshot.hyperparameters.get(field.param)
-        if isinstance(current, (int, float)):
-            self._set(field, nudged(current, field.spec, event.up))
-
-    @on(HyperToggle.Changed)
-    def _toggled(self, event: HyperToggle.Changed) -> None:
-        toggle = event.control
-        if isinstance(toggle, HyperToggle) and self._apply(toggle.param, event.value) is None:
-            with toggle.prevent(HyperToggle.Changed):
-                toggle.value = bool(self.session.snapshot.hyperparameters.get(toggle.param))
-
-    def _set(self, field: HyperInput, value: Any) -> None:
-        applied = self._apply(field.param, value)
-        if applied is None:
-            applied = self.session.snapshot.hyperparameters.get(field.param)
-        field.value = f"{applied:.6g}" if isinstance(applied, float) else str(applied)
-
-    def _apply(self, param: str, value: Any) -> Any:
-        """Set a hyperparameter; the value applied, or None (and a message) if it was refused."""
-        from rlplay.core.errors import HyperparameterError
-
-        panel = self.query_one(AgentPanel)
-        try:
-            applied = self.session.set_hyperparameter(param, value)
-        except HyperparameterError as exc:
-            message = f"{param}: {exc.message}"
-            panel.show_error(message)
-            self.notify(message, title="Refused", severity="error", timeout=4)
-            return None
-        panel.show_error("")
+    def _set_hyperparameter(self, name: str, value: Any) -> Any:
+        """The agent panel's setter: the session checks the value now and applies it between two steps."""
+        applied = self.session.set_hyperparameter(name, value)
         if not self.rl_app.engine.training:
-            self.rl_app.publish_soon()
+            self.rl_app.publish_soon()  # paused: a snapshot with the new value in it
         return applied
 
     @on(AgentPanel.AlgorithmChosen)

@@ -13,7 +13,6 @@ import time
 from collections import deque
 from typing import Any
 
-from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -23,10 +22,9 @@ from textual.widgets import Footer, Header, Static
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.errors import HyperparameterError
 from rlplay.core.params import specs
 from rlplay.core.race.runner import Race
-from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged, show_value
+from rlplay.tui.widgets.agent_panel import AgentPanel, show_value
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
 
@@ -78,9 +76,8 @@ class RaceScreen(Screen):
 
     def _panel(self) -> AgentPanel:
         algo = self.race.contestants[self.selected].algo
-        panel = AgentPanel(algo, [algo], specs(agents.agent_class(algo).Config),
-                           self.race.hyperparameters(self.selected), id="race-agent")
-        return panel
+        return AgentPanel(algo, [algo], specs(agents.agent_class(algo).Config),
+                          lambda: self.race.hyperparameters(self.selected), self._set_hyperparameter, id="race-agent")
 
     def on_mount(self) -> None:
         self.title = f"rlplay · race · {self.race.models[0].scene.title}"
@@ -179,27 +176,8 @@ class RaceScreen(Screen):
         await self.app.action_quit()
 
     # --- settings --------------------------------------------------------------------------
-    @on(HyperInput.Submitted)
-    def _typed(self, event: HyperInput.Submitted) -> None:
-        if isinstance(event.input, HyperInput):
-            self._set(event.input, event.value)
-
-    @on(HyperInput.Nudge)
-    def _nudge(self, event: HyperInput.Nudge) -> None:
-        current = self.race.hyperparameters(self.selected).get(event.field.param)
-        if isinstance(current, (int, float)):
-            self._set(event.field, nudged(current, event.field.spec, event.up))
-
-    def _set(self, field: HyperInput, value: Any) -> None:
-        panel = self.query_one(AgentPanel)
-        try:
-            applied = self.race.set_hyperparameter(self.selected, field.param, value)
-        except HyperparameterError as exc:
-            message = f"{field.param}: {exc.message}"
-            panel.show_error(message)
-            self.notify(message, title="Refused", severity="error", timeout=4)
-            field.value = show_value(self.race.hyperparameters(self.selected).get(field.param))
-            return
-        panel.show_error("")
-        field.value = show_value(applied)
-        self.notify(f"{field.param}={show_value(applied)} for {self.race.contestants[self.selected].name}", timeout=2)
+    def _set_hyperparameter(self, name: str, value: Any) -> Any:
+        """The agent panel's setter: the selected contestant's seeds, all of them."""
+        applied = self.race.set_hyperparameter(self.selected, name, value)
+        self.notify(f"{name}={show_value(applied)} for {self.race.contestants[self.selected].name}", timeout=2)
+        return applied

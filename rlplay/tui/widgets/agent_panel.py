@@ -4,11 +4,15 @@ Fields come from the agent's config dataclass (``specs``), so a new agent's sett
 without touching this file. A number field takes what a number is written with (digits, ``.``,
 ``e``, ``+``, ``-``: ``1e-3``); every other key stays a command key of the app, whatever has focus.
 True/false settings are check boxes (enter or a click toggles them).
+
+The panel applies what is typed, nudged or toggled itself, through the ``setter`` its screen
+gives it (the session's, a race contestant's): one way to apply a value, refuse one and show
+what is in use, whoever owns the settings.
 """
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from textual import on
 from textual.app import ComposeResult
@@ -17,6 +21,7 @@ from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Checkbox, Input, Label, Select, Static
 
+from rlplay.core.errors import HyperparameterError, RlplayError
 from rlplay.core.params import ParamSpec
 
 SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min", "epsilon_decay": "ε decay",
@@ -27,6 +32,11 @@ SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min
            "lam": "λ", "planning_steps": "planning",
            "double_dqn": "double DQN", "normalize_returns": "norm. return", "normalize_advantage": "norm. adv.",
            "exploring_starts": "expl. starts"}
+
+
+# Applies a setting and returns the value applied; raises RlplayError (HyperparameterError) to refuse it.
+Setter = Callable[[str, Any], Any]
+_REFUSED = object()
 
 
 def label_for(name: str) -> str:
@@ -180,12 +190,16 @@ class AgentPanel(Vertical):
             self.algo = algo
 
     def __init__(self, algo: str, algorithms: list[str], specs: Mapping[str, ParamSpec],
-                 values: Mapping[str, Any], update_rule: str = "", **kwargs: Any) -> None:
+                 settings: Callable[[], Mapping[str, Any]], setter: Setter, update_rule: str = "",
+                 **kwargs: Any) -> None:
+        """``settings``: the values set now (nudges start from them, a refusal shows them again)."""
         super().__init__(**kwargs)
         self.algo = algo
         self.update_rule = update_rule
         self.algorithms = algorithms
+        self.settings, self.setter = settings, setter
         self.fields: dict[str, HyperField | ToggleField] = {}
+        values = settings()
         for name, spec in specs.items():
             if spec.live and not spec.choices and spec.type in (int, float, bool):
                 kind = ToggleField if spec.type is bool else HyperField
@@ -222,3 +236,41 @@ class AgentPanel(Vertical):
         event.stop()
         if event.value != self.algo and isinstance(event.value, str):
             self.post_message(self.AlgorithmChosen(event.value))
+
+    # --- applying a value ------------------------------------------------------------------
+    @on(HyperInput.Submitted)
+    def _typed(self, event: HyperInput.Submitted) -> None:
+        event.stop()
+        if isinstance(event.input, HyperInput):
+            self._set(event.input, event.value)
+
+    @on(HyperInput.Nudge)
+    def _nudge(self, event: HyperInput.Nudge) -> None:
+        event.stop()
+        current = self.settings().get(event.field.param)
+        if isinstance(current, (int, float)):
+            self._set(event.field, nudged(current, event.field.spec, event.up))
+
+    @on(HyperToggle.Changed)
+    def _toggled(self, event: HyperToggle.Changed) -> None:
+        event.stop()
+        toggle = event.control
+        if isinstance(toggle, HyperToggle) and self._apply(toggle.param, event.value) is _REFUSED:
+            with toggle.prevent(HyperToggle.Changed):
+                toggle.value = bool(self.settings().get(toggle.param))
+
+    def _set(self, field: HyperInput, value: Any) -> None:
+        applied = self._apply(field.param, value)
+        field.value = show_value(self.settings().get(field.param) if applied is _REFUSED else applied)
+
+    def _apply(self, name: str, value: Any) -> Any:
+        """The value the setter applied, or _REFUSED (and why, under the fields and in a notification)."""
+        try:
+            applied = self.setter(name, value)
+        except RlplayError as exc:
+            message = f"{name}: {exc.message if isinstance(exc, HyperparameterError) else exc}"
+            self.show_error(message)
+            self.notify(message, title="Refused", severity="error", timeout=4)
+            return _REFUSED
+        self.show_error("")
+        return applied
