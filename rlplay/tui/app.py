@@ -9,7 +9,6 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
-import sys
 from typing import TYPE_CHECKING, Callable, Iterable
 
 from textual.app import App, SystemCommand
@@ -24,6 +23,7 @@ from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, bundled_names, load_scene
 from rlplay.tui.engine import Engine, Job
+from rlplay.tui.keys import CommandScreen
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
@@ -31,12 +31,6 @@ from rlplay.tui.screens.main import MainScreen
 if TYPE_CHECKING:
     from rlplay.core.race.runner import Contestant, Race
     from rlplay.core.world.editing import SceneDraft
-
-def _is_race(screen: Screen) -> bool:
-    """Whether ``screen`` is the race screen, without importing it (that module waits until a race starts)."""
-    race = sys.modules.get("rlplay.tui.screens.race")
-    return race is not None and isinstance(screen, race.RaceScreen)
-
 
 SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
 
@@ -314,53 +308,19 @@ class RlplayApp(App):
                 continue
         self.push_screen(ScenePicker(scenes, self.session.scene.name), lambda ref: ref and self.switch_scene(ref))
 
-    def show_help(self) -> None:
-        names = {"question_mark": "?", "plus,equals_sign": "+", "minus": "-"}
-        bindings = self.screen.BINDINGS if _is_race(self.screen) else MainScreen.BINDINGS
-        keys = [(names.get(b.key, b.key), b.description + (" (policy iteration)" if b.action == "policy_update" else ""))
-                for b in bindings]
-        keys += [("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
+    def show_help(self, keys: list[tuple[str, str]]) -> None:
+        """The ``?`` screen: the screen's ``keys``, those of the agent panel's fields, and the update rule."""
+        keys = [*keys, ("[ ]", "nudge the focused field down/up"), ("escape", "leave a field"), ("ctrl+p", "commands")]
         algo = self.session.algo
         self.push_screen(HelpScreen(keys, algo=algo, update_rule=agents.agent_class(algo).update_rule))
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)
-        if hasattr(screen, "system_commands"):  # the editor has its own
-            yield from screen.system_commands()  # type: ignore[attr-defined]
-            return
-        main = self.main
-        if main is None:
-            return
-        if _is_race(screen):
-            yield SystemCommand("Train / pause all", "Start or pause every run of the race (space)", screen.action_toggle_training)
-            yield SystemCommand("Step all", "One transition by hand on every run (n)", lambda: screen.action_hand("step"))
-            yield SystemCommand("Episode all", "One episode by hand on every run (e)", lambda: screen.action_hand("episode"))
-            yield SystemCommand("Next contestant", "Edit the next contestant's settings (c)", screen.action_next_contestant)
-            yield SystemCommand("Next seed", "Show the selected contestant's next seed (s)", screen.action_next_seed)
-            yield SystemCommand("End race", "Stop the race and go back to the agent (x)", screen.action_end_race)
-            return
-        yield SystemCommand("Race", "Race this agent against another algorithm or settings, on several seeds (x)",
-                            self.ask_race)
-        yield SystemCommand("Train / pause", "Start or pause training (space)", self.toggle_training)
-        yield SystemCommand("Step", "One transition by hand (n)", lambda: self.hand("step"))
-        yield SystemCommand("Episode", "One episode by hand (e)", lambda: self.hand("episode"))
-        if hasattr(self.session.agent, "policy_update"):
-            yield SystemCommand("Policy update", "Make the policy greedy for the values so far, now (u)", self.policy_update)
-        yield SystemCommand("Reset agent", "A fresh agent; scene and hyperparameters stay (r)", self.reset_agent)
-        yield SystemCommand("Save agent", "Save the agent to a file; the status bar says which (s)", self.ask_save)
-        yield SystemCommand("Keep best", "Keep the best evaluation's agent for s to save; again to stop (b)",
-                            self.toggle_keep_best)
-        yield SystemCommand("Load agent", "Load a saved agent (l)", self.ask_load)
-        yield SystemCommand("Change scene", "Pick a scene or open a scene file (c)", self.ask_scene)
-        yield SystemCommand("Edit world", "Open this grid world in the scene editor (w)", self.edit_scene)
-        for name in bundled_names():
-            yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", lambda n=name: self.switch_scene(n))
-        for algo in self.algorithms_for(self.session.scene):
-            yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", lambda a=algo: self.switch_algorithm(a))
-        for name, what in (("show_values", "values"), ("show_policy", "policy arrows"), ("show_trail", "trail")):
-            yield SystemCommand(f"Toggle {what}", f"Show or hide the {what}", lambda n=name: main.action_toggle(n))
-        yield SystemCommand("Optimum overlay", "Mark where the greedy policy is not optimal; tint by V* or V − V*; off (o)",
-                            main.action_optimum)
+        owner: Screen | None = screen
+        if not isinstance(owner, CommandScreen):  # a dialog: the commands of the screen under it
+            owner = next((s for s in reversed(self.screen_stack) if isinstance(s, CommandScreen)), None)
+        if isinstance(owner, CommandScreen):
+            yield from owner.commands()
 
     # --- what the engine reports -----------------------------------------------------------
     def on_engine_error(self, message: EngineError) -> None:

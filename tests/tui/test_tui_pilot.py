@@ -211,6 +211,7 @@ async def test_command_palette_offers_rlplay_commands():
         commands = {c.title: c for c in app.get_system_commands(app.screen)}
         assert {"Train / pause", "Step", "Reset agent", "Save agent", "Load agent", "Change scene"} <= set(commands)
         assert "Algorithm: sarsa" in commands and "Algorithm: value-iteration" in commands
+        assert commands["Step"].help == "One transition by hand (n)"  # each key's command names its key
         commands["Scene: cliff"].callback()
         await wait_for_session(pilot, lambda s: s.scene.name == "cliff")
         assert app.screen.query_one("#world").border_title == "Cliff walking"

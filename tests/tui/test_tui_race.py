@@ -86,6 +86,19 @@ async def test_a_refused_setting_in_the_race_keeps_the_old_one_and_says_why():
 
 
 @sync
+async def test_the_race_palette_offers_the_race_keys_and_runs_them():
+    app = race_app()
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: isinstance(app.screen, RaceScreen))
+        commands = {c.title: c for c in app.get_system_commands(app.screen)}
+        assert {"Train / pause all", "Step all", "Episode all", "Next contestant", "Next seed", "End race"} <= set(commands)
+        assert "Reset agent" not in commands  # the playground's, under the race
+        assert commands["Next contestant"].help.endswith("(c)")
+        await commands["Next contestant"].callback()
+        assert app.screen.selected == 1
+
+
+@sync
 async def test_q_during_a_race_leaves_no_worker_behind():
     app = race_app()
     async with app.run_test(size=SIZE) as pilot:

@@ -8,19 +8,20 @@ until it is fixed.
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any, Iterable, cast
 
 from rich.text import Text
 from textual import on
-from textual.app import ComposeResult, SystemCommand
+from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical
-from textual.screen import Screen
+from textual.dom import DOMNode
 from textual.widgets import Footer, Header, Input, Label, Static
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.world.editing import FIELDS, SceneDraft, base_cell
 from rlplay.tui.controls import AppControls
+from rlplay.tui.keys import CommandScreen, Key
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt
 from rlplay.tui.widgets.map_editor import MapEditor
 
@@ -50,14 +51,14 @@ def _show(value: Any) -> str:
     return " ".join(str(value).split())
 
 
-class EditorScreen(Screen):
+class EditorScreen(CommandScreen):
     """Edit ``draft``; ``standalone`` (``rlplay edit``): closing quits, else it goes back to the playground."""
 
     BINDINGS = [
         Binding("r", "reward", "reward", show=False),
-        Binding("p", "play", "play"),
-        Binding("ctrl+s", "save", "save", priority=True),
-        Binding("question_mark", "help", "help"),
+        Key("p", "play", "play", title="Play", help="Play the edited world in the playground"),
+        Key("ctrl+s", "save", "save", priority=True, title="Save scene", help="Save the world as a TOML scene file"),
+        Key("question_mark", "help", "help", title="Editor keys", help="Every key of the editor"),
         Binding("escape,q", "close", "close"),
     ]
 
@@ -254,17 +255,8 @@ class EditorScreen(Screen):
                 ("q", "quit" if self.standalone else "back to the playground")]
         self.app.push_screen(HelpScreen(keys, text=HELP, title="rlplay edit: keys"))
 
-    def system_commands(self):
-        """The command palette's entries while editing."""
-        keys = self.map
-        yield SystemCommand("Play", "Play the edited world in the playground (p)", self.action_play)
-        yield SystemCommand("Save scene", "Save the world as a TOML scene file (ctrl+s)", self.action_save)
-        yield SystemCommand("Undo", "Undo the last change (u)", keys.action_undo)
-        yield SystemCommand("Redo", "Redo what was undone (y)", keys.action_redo)
-        for what, change, key in (("row", 1, "+"), ("row", -1, "-"), ("column", 1, ">"), ("column", -1, "<")):
-            label = f"{'Add' if change > 0 else 'Remove'} a {what}"
-            yield SystemCommand(label, f"{label} at the cursor ({key})", lambda w=what, c=change: keys.action_resize(w, c))
-        yield SystemCommand("Editor keys", "Every key of the editor (?)", self.action_help)
+    def command_nodes(self) -> Iterable[DOMNode]:
+        return (self, self.map)  # the map's keys (undo, rows and columns) are the editor's commands too
 
     async def action_close(self) -> None:
         if self.draft.modified and not self._warned:

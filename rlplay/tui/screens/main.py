@@ -9,22 +9,24 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import TYPE_CHECKING, Any, cast
+from functools import partial
+from typing import TYPE_CHECKING, Any, Iterable, cast
 
 import numpy as np
 from textual import on
-from textual.app import ComposeResult
+from textual.app import ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical
 from textual.css.query import NoMatches
-from textual.screen import Screen
 from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
 from rlplay.core.params import specs
+from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
+from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
@@ -38,36 +40,37 @@ if TYPE_CHECKING:
     from rlplay.core.run.session import Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
+_key = priority_key  # each of this screen's keys works while a field has focus
 
 
-def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
-    # priority: the key works even when a hyperparameter field has focus.
-    return Binding(key, action, description, show=show, priority=True)
-
-
-class MainScreen(Screen):
+class MainScreen(CommandScreen):
     BINDINGS = [
-        _key("space", "toggle_training", "train/pause"),
-        _key("n", "hand_step", "step"),
-        _key("e", "hand_episode", "episode"),
+        _key("space", "toggle_training", "train/pause", title="Train / pause", help="Start or pause training"),
+        _key("n", "hand_step", "step", title="Step", help="One transition by hand"),
+        _key("e", "hand_episode", "episode", title="Episode", help="One episode by hand"),
         # Help and quit early: the footer (KeyBar) is cut at the right on narrow terminals.
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
-        _key("u", "policy_update", "policy update"),  # policy iteration only (check_action)
-        _key("r", "reset", "reset"),
+        _key("u", "policy_update", "policy update",  # policy iteration only (check_action)
+             title="Policy update", help="Make the policy greedy for the values so far, now"),
+        _key("r", "reset", "reset", title="Reset agent", help="A fresh agent; scene and hyperparameters stay"),
         _key("plus,equals_sign", "speed(1)", "faster"),
         _key("minus", "speed(-1)", "slower"),
-        _key("v", "toggle('show_values')", "values"),
-        _key("p", "toggle('show_policy')", "arrows"),
-        _key("t", "toggle('show_trail')", "trail", show=False),
-        _key("o", "optimum", "optimum"),
-        _key("s", "save", "save"),
-        _key("b", "keep_best", "keep best"),
-        _key("l", "load", "load"),
-        _key("c", "change_scene", "scene"),
-        _key("w", "edit_scene", "edit the world", show=False),
+        _key("v", "toggle('show_values')", "values", title="Toggle values", help="Show or hide the values"),
+        _key("p", "toggle('show_policy')", "arrows", title="Toggle policy arrows", help="Show or hide the policy arrows"),
+        _key("t", "toggle('show_trail')", "trail", show=False, title="Toggle trail", help="Show or hide the trail"),
+        _key("o", "optimum", "optimum", title="Optimum overlay",
+             help="Mark where the greedy policy is not optimal; tint by V* or V − V*; off"),
+        _key("s", "save", "save", title="Save agent", help="Save the agent to a file; the status bar says which"),
+        _key("b", "keep_best", "keep best", title="Keep best",
+             help="Keep the best evaluation's agent for s to save; again to stop"),
+        _key("l", "load", "load", title="Load agent", help="Load a saved agent"),
+        _key("c", "change_scene", "scene", title="Change scene", help="Pick a scene or open a scene file"),
+        _key("w", "edit_scene", "edit the world", show=False, title="Edit world",
+             help="Open this grid world in the scene editor"),
         _key("a", "choose_algorithm", "algorithm", show=False),
-        _key("x", "race", "race"),
+        _key("x", "race", "race", title="Race",
+             help="Race this agent against another algorithm or settings, on several seeds"),
     ]
 
     def __init__(self) -> None:
@@ -329,11 +332,23 @@ class MainScreen(Screen):
 
     def action_help(self) -> None:
         self._acted()
-        self.rl_app.show_help()
+        self.rl_app.show_help(self.help_keys())
 
     async def action_quit(self) -> None:
         self._acted()
         await self.rl_app.action_quit()
+
+    # --- the palette and the help --------------------------------------------------------
+    def more_commands(self) -> Iterable[SystemCommand]:
+        app = self.rl_app
+        for name in bundled_names():
+            yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", partial(app.switch_scene, name))
+        for algo in app.algorithms_for(app.engine.session.scene):
+            yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", partial(app.switch_algorithm, algo))
+
+    def help_line(self, binding: Binding) -> tuple[str, str]:
+        key, what = super().help_line(binding)
+        return key, what + (" (policy iteration)" if binding.action == "policy_update" else "")
 
     # --- messages from the panels ----------------------------------------------------------
     def _set_hyperparameter(self, name: str, value: Any) -> Any:

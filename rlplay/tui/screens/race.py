@@ -11,19 +11,19 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any
+from typing import Any, cast
 
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
-from textual.screen import Screen
 from textual.widgets import Footer, Header, Static
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.params import specs
 from rlplay.core.race.runner import Race
+from rlplay.tui.controls import AppControls
+from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel, show_value
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
@@ -31,18 +31,18 @@ from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel, even off the UI thread
 
 
-def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
-    return Binding(key, action, description, show=show, priority=True)
+_key = priority_key  # each of this screen's keys works while a field has focus
 
 
-class RaceScreen(Screen):
+class RaceScreen(CommandScreen):
     BINDINGS = [
-        _key("space", "toggle_training", "train/pause all"),
-        _key("n", "hand('step')", "step all"),
-        _key("e", "hand('episode')", "episode all"),
-        _key("c", "next_contestant", "contestant"),
-        _key("s", "next_seed", "seed shown"),
-        _key("x", "end_race", "end race"),
+        _key("space", "toggle_training", "train/pause all", title="Train / pause all",
+             help="Start or pause every run of the race"),
+        _key("n", "hand('step')", "step all", title="Step all", help="One transition by hand on every run"),
+        _key("e", "hand('episode')", "episode all", title="Episode all", help="One episode by hand on every run"),
+        _key("c", "next_contestant", "contestant", title="Next contestant", help="Edit the next contestant's settings"),
+        _key("s", "next_seed", "seed shown", title="Next seed", help="Show the selected contestant's next seed"),
+        _key("x", "end_race", "end race", title="End race", help="Stop the race and go back to the agent"),
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
     ]
@@ -168,7 +168,7 @@ class RaceScreen(Screen):
 
     def action_help(self) -> None:
         self._acted()
-        self.app.show_help()  # type: ignore[attr-defined]
+        cast(AppControls, self.app).show_help(self.help_keys())
 
     async def action_quit(self) -> None:
         self._acted()

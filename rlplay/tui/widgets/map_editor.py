@@ -18,6 +18,7 @@ from textual.widget import Widget
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.world.editing import KIND_CHARS, SceneDraft
+from rlplay.tui.keys import Key
 from rlplay.tui.widgets.grid_view import FIXED, GLYPHS, PLAIN, WALL
 
 CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell
@@ -47,14 +48,18 @@ class MapEditor(Widget, can_focus=True):
         _paint("h,H", "hole"), _paint("c,C", "cliff"),
         Binding("space,enter", "paint_brush", "paint again", show=False),
         Binding("o", "on_enter", "what entering does", show=False),
-        Binding("plus,equals_sign", "resize('row', 1)", "add a row below", show=False),
-        Binding("minus", "resize('row', -1)", "remove the row", show=False),
-        Binding("greater_than_sign", "resize('column', 1)", "add a column right", show=False),
-        Binding("less_than_sign", "resize('column', -1)", "remove the column", show=False),
+        Key("plus,equals_sign", "resize('row', 1)", "add a row below", show=False,
+            title="Add a row", help="Add a row at the cursor"),
+        Key("minus", "resize('row', -1)", "remove the row", show=False,
+            title="Remove a row", help="Remove a row at the cursor"),
+        Key("greater_than_sign", "resize('column', 1)", "add a column right", show=False,
+            title="Add a column", help="Add a column at the cursor"),
+        Key("less_than_sign", "resize('column', -1)", "remove the column", show=False,
+            title="Remove a column", help="Remove a column at the cursor"),
         Binding("right_square_bracket", "wind(1)", "more wind in this column", show=False),
         Binding("left_square_bracket", "wind(-1)", "less wind in this column", show=False),
-        Binding("u,ctrl+z", "undo", "undo"),
-        Binding("y,ctrl+y", "redo", "redo", show=False),
+        Key("u,ctrl+z", "undo", "undo", title="Undo", help="Undo the last change"),
+        Key("y,ctrl+y", "redo", "redo", show=False, title="Redo", help="Redo what was undone"),
     ]
 
     class Edited(Message):
