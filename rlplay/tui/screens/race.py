@@ -16,7 +16,7 @@ from typing import Any, cast
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
@@ -25,6 +25,7 @@ from rlplay.core.race.runner import Race
 from rlplay.tui.controls import AppControls
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel, show_value
+from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
 
@@ -72,7 +73,7 @@ class RaceScreen(CommandScreen):
                 yield self._panel()
         yield RacePlot([c.name for c in race.contestants], solved=scene.solved, id="race-plot")
         yield RaceTable(id="race-table")
-        yield Footer()
+        yield KeyBar(self.BINDINGS)
 
     def _panel(self) -> AgentPanel:
         algo = self.race.contestants[self.selected].algo

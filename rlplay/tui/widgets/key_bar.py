@@ -1,4 +1,4 @@
-"""The footer: the main screen's keys in one line, each clickable, the command palette at the right.
+"""The footer: a screen's keys in one line, each clickable, the command palette at the right.
 
 One widget drawing one line, where Textual's Footer mounts a widget per key and rebuilds them as
 bindings change: the app's start-up pays for that many times over (the first frame waits on it).
