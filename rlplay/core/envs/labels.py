@@ -33,7 +33,7 @@ def observation_labels(env_id: str) -> tuple[str, ...]:
     return OBS_LABELS.get(env_id.split("-")[0], ())
 
 
-def action_names(session: "Session") -> tuple[str, ...]:
+def action_names(session: Session) -> tuple[str, ...]:
     """The session's action names: the env's own, or the ones its docs give."""
     names = session.world.action_names
     env_id = getattr(session.scene.env, "id", "")
@@ -71,7 +71,7 @@ def tuple_text(env_id: str, codec: Any, short: bool = False) -> Callable[[Any], 
     return lambda s: joiner.join(f"obs[{i}] {v}" for i, v in enumerate(codec.parts(s)))
 
 
-def state_labeller(session: "Session") -> Callable[[Any], str]:
+def state_labeller(session: Session) -> Callable[[Any], str]:
     """How a state is named on screen: (row,col) on grids, the bin index or numbers otherwise."""
     env = session.env
     if isinstance(env, GridWorld):

@@ -29,7 +29,12 @@ from rlplay.tui.controls import AppControls
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
-from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
+from rlplay.tui.widgets.gym_views import (
+    AnsiView,
+    CartPoleView,
+    ObservationView,
+    TupleStateView,
+)
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
