@@ -16,11 +16,9 @@ the tint can show V* or the error V − V*, and a line compares the whole policy
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
-from rich.color import Color
 from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
@@ -30,34 +28,30 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from rlplay.core.envs.gridworld import GridWorld
+from rlplay.tui.widgets.grid_cells import (
+    AGENT,
+    ARROW,
+    ARROWS,
+    FIXED,
+    GLYPHS,
+    NOT_OPTIMAL,
+    NOT_OPTIMAL_GLYPH,
+    PLAIN,
+    TRAIL,
+    UNMODELLED,
+    WALL,
+    arrows_text,
+    kinds_line,
+    optimum_lines,
+    tint,
+    wind_row,
+)
 from rlplay.tui.widgets.palette import DEFAULT_SCALE, fmt, scale_styles, value_colours
 from rlplay.tui.widgets.theme_colours import GridColours, grid_colours
 
-ARROWS = {"up": "↑", "right": "→", "down": "↓", "left": "←",
-          "up-right": "↗", "down-right": "↘", "down-left": "↙", "up-left": "↖", "stay": "○"}
 NUMBER_WIDTH = 7  # a cell with its value written on it: "-14.00" and a space
-GLYPHS = {"wall": "█", "start": "S", "goal": "G", "hole": "H", "cliff": "C", "floor": " "}
-FIXED = {  # cells whose colour says what they are, not their value
-    "goal": Style(color="black", bgcolor="rgb(90,200,110)", bold=True),
-    "hole": Style(color="white", bgcolor="rgb(25,25,70)", bold=True),
-    "cliff": Style(color="white", bgcolor="rgb(110,20,20)", bold=True),
-}
-WALL = Style(color="rgb(120,120,120)")
-PLAIN = Style(bgcolor="rgb(45,45,60)")
-AGENT = Style(color="rgb(255,220,60)", bold=True)
-TRAIL = Style(color="rgb(240,200,90)")
-ARROW = Style(color="rgb(220,220,230)")
-UNMODELLED = Style(bgcolor="rgb(22,22,28)")  # a cell a model-based agent (Dyna-Q) has not seen yet
-WIND = Style(color="rgb(140,180,230)")
-NOT_OPTIMAL = Style(color="rgb(255,90,200)", bold=True)  # magenta: apart from the tint's red and green
-NOT_OPTIMAL_GLYPH = "×"  # where arrows are off
 OPTIMUM_MODES = ("off", "marks", "V*", "V − V*")  # what `o` cycles through
 MIN_ROWS = 3
-
-
-@lru_cache(maxsize=4096)
-def _tint(r: int, g: int, b: int) -> Style:
-    return Style(bgcolor=Color.from_rgb(r, g, b))
 
 
 def window(centre: int, shown: int, size: int) -> int:
@@ -268,7 +262,8 @@ class GridView(Widget):
             return Strip(self._row(y // per_row, cols, base, numbers=per_row == 2 and y % 2 == 0))
         y -= rows * per_row
         if y < self._wind_lines():
-            return Strip(self._wind_row(self._cell_width()).render(self.app.console)).apply_style(base)
+            wind = wind_row(self.env.spec_grid, self._origin[1], self._cols(), self._cell_width())
+            return Strip(wind.render(self.app.console)).apply_style(base)
         y -= self._wind_lines()
         if y < len(legend):
             return Strip(legend[y].render(self.app.console)).apply_style(base)
@@ -281,8 +276,8 @@ class GridView(Widget):
         top, left = self._origin
         low, high = self._range
         values, greedy, wrong = self._values, self._greedy, self._wrong
-        tint = self.show_values and values is not None and self._colours is not None and high > low
-        colours, finite = (self._colours[y], self._finite[y]) if tint else ((), ())
+        tinted = self.show_values and values is not None and self._colours is not None and high > low
+        colours, finite = (self._colours[y], self._finite[y]) if tinted else ((), ())
         greedy_row = greedy[y].tolist() if greedy is not None else ()
         wrong_row = wrong[y].tolist() if wrong is not None else ()
         arrows = self.show_policy and greedy is not None and values is not None and high > low
@@ -299,7 +294,7 @@ class GridView(Widget):
                 continue
             style = FIXED.get(kind)
             if style is None:
-                style = _tint(*colours[x]) if tint and finite[x] else PLAIN
+                style = tint(*colours[x]) if tinted and finite[x] else PLAIN
                 if known is not None and s not in known:
                     style = UNMODELLED
             glyph = GLYPHS[kind]
@@ -321,13 +316,7 @@ class GridView(Widget):
         return segments
 
     def _arrows(self, s: int, greedy: int, w: int) -> str:
-        """The greedy action's arrow, or with a policy one for every action it may take (a mark if they do not fit)."""
-        if self._policy is None:
-            return self.arrows[greedy]
-        taken = [self.arrows[a] for a in np.flatnonzero(self._policy[s] > 0)]
-        if len(taken) <= w:
-            return "".join(taken)
-        return "+" if len(self.arrows) == 4 else "*"
+        return arrows_text(self.arrows, greedy, w, None if self._policy is None else self._policy[s])
 
     def _number_cell(self, s: int, kind: str, style: Style, numbers: bool, value: float) -> tuple[str, Style]:
         """A cell two lines high: its value as a number, then the policy's arrows (or the agent)."""
@@ -342,19 +331,9 @@ class GridView(Widget):
             return self._arrows(s, greedy, NUMBER_WIDTH - 1), style + (TRAIL if self.show_trail and s in self._trail else ARROW)
         return ("S" if kind == "start" else ""), style
 
-    def _wind_row(self, w: int) -> Text:
-        """The wind's strength under each column on screen (blank where calm); ± where it varies at random."""
-        grid = self.env.spec_grid
-        left = self._origin[1]
-        row = Text(no_wrap=True, overflow="crop")
-        for strength in (grid.wind or ())[left:left + self._cols()]:
-            mark = f"{strength}±" if strength and grid.stochastic_wind and w > 1 else str(strength) if strength else "·"
-            row.append(mark.center(w) if w > 1 else mark[0], WIND)
-        return row
-
     def _legend(self, w: int) -> list[Text]:
         """What the colours mean: one line if it fits the map's width, else two; then the optimum."""
-        kinds = self._legend_line(w)
+        kinds = kinds_line(self._present, self.colours, bool(self.env.spec_grid.wind), self._known is not None)
         scale = Text(no_wrap=True, overflow="crop")
         low, high = self._range
         overlay = self._optimum is not None and self.optimum_mode != "off"
@@ -370,46 +349,7 @@ class GridView(Widget):
         room = max(self._cols() * w, 30)
         lines = [Text.assemble(kinds, "  ", scale)] if kinds.cell_len + 2 + scale.cell_len <= room else [kinds, scale]
         if self.optimum_mode != "off":
-            lines += self._optimum_lines(max(room, self.parent.size.width if self.parent is not None else room))
+            width = max(room, self.parent.size.width if self.parent is not None else room)
+            lines += optimum_lines(self._optimum, self._report, self.show_policy, width)
         return lines
 
-    def _optimum_lines(self, room: int) -> list[Text]:
-        """How the greedy policy compares with π*, in as few lines as fit."""
-        report = self._report
-        if self._optimum is None or report is None:
-            return [Text("optimum: finding it…", "dim")]
-        parts = [f"greedy policy optimal in {report.optimal_states} of {report.reachable_states} reachable states"]
-        if np.isfinite(report.max_error):
-            parts += [f"max |V − V*| {fmt(report.max_error)}",
-                      f"start value {fmt(report.start_value)} vs optimum {fmt(report.optimal_start_value)}"]
-        lines = [Text("", no_wrap=True, overflow="crop")]
-        for part in parts:
-            if lines[-1].cell_len and lines[-1].cell_len + 3 + len(part) > room:
-                lines.append(Text("", no_wrap=True, overflow="crop"))
-            if lines[-1].cell_len:
-                lines[-1].append(" · ", "dim")
-            lines[-1].append(part)
-        mark = Text.assemble((NOT_OPTIMAL_GLYPH if not self.show_policy else "→", NOT_OPTIMAL), (" not optimal", "dim"))
-        return [mark, *lines]
-
-    def _legend_line(self, w: int) -> Text:
-        present = self._present
-        FIXED, WALL, AGENT = self.colours.fixed, self.colours.wall, self.colours.agent  # the theme's
-        line = Text(no_wrap=True, overflow="crop")
-        line.append("●", AGENT)
-        line.append(" agent ", "dim")
-        for kind in ("goal", "hole", "cliff"):
-            if kind in present:
-                line.append(GLYPHS[kind], FIXED[kind])
-                line.append(f" {kind} ", "dim")
-        if "wall" in present:
-            line.append("█", WALL)
-            line.append(" wall", "dim")
-        if self.env.spec_grid.wind:
-            line.append(" 1", WIND)
-            line.append(" wind ↑", "dim")
-        if self._known is not None:
-            line.append("  ")
-            line.append(" ", UNMODELLED)
-            line.append(" not in model", "dim")
-        return line

@@ -19,7 +19,7 @@ from textual.widget import Widget
 from rlplay.core.errors import RlplayError
 from rlplay.core.world.editing import KIND_CHARS, SceneDraft
 from rlplay.tui.keys import Key
-from rlplay.tui.widgets.grid_view import FIXED, GLYPHS, PLAIN, WALL
+from rlplay.tui.widgets.grid_cells import FIXED, GLYPHS, PLAIN, WALL
 
 CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell
 PROBLEM = Style(color="white", bgcolor="rgb(200,30,30)", bold=True)
