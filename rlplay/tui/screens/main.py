@@ -9,29 +9,31 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import TYPE_CHECKING, Any, cast
+from functools import partial
+from typing import TYPE_CHECKING, Any, Iterable, cast
 
 import numpy as np
 from textual import on
-from textual.app import ComposeResult
+from textual.app import ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Horizontal, ScrollableContainer, Vertical
 from textual.css.query import NoMatches
-from textual.screen import Screen
 from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
 from rlplay.core.params import specs
+from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
-from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, HyperToggle, nudged
+from rlplay.tui.keys import CommandScreen, priority_key
+from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import (
     AnsiView,
     CartPoleView,
     ObservationView,
     TupleStateView,
-    tuple_text,
 )
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.key_bar import KeyBar
@@ -40,76 +42,40 @@ from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
-    from rlplay.core.run.session import Session, Snapshot
+    from rlplay.core.run.session import Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
-OBS_LABELS = {  # gymnasium documents what each number is; these are its names
-    "Acrobot": ("cos θ1", "sin θ1", "cos θ2", "sin θ2", "θ̇1", "θ̇2"),
-    "MountainCar": ("position", "velocity"),
-    "LunarLander": ("x", "y", "ẋ", "ẏ", "angle", "ang. vel.", "left leg", "right leg"),
-}
+_key = priority_key  # each of this screen's keys works while a field has focus
 
 
-def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
-    # priority: the key works even when a hyperparameter field has focus.
-    return Binding(key, action, description, show=show, priority=True)
-
-
-def state_labeller(session: "Session"):
-    """How a state is named on screen: (row,col) on grids, the bin index or numbers otherwise."""
-    env = session.env
-    if isinstance(env, GridWorld):
-        ncols = env.ncols
-        return lambda s: f"{int(s) // ncols},{int(s) % ncols}"
-    if hasattr(env, "codec"):  # a Tuple observation flattened for a tabular agent: its parts
-        return tuple_text(session.scene.env.id, env.codec, short=True)
-
-    def label(s: Any) -> str:
-        if isinstance(s, np.ndarray):
-            return "[" + " ".join(f"{v:+.2f}" for v in np.ravel(s)[:4]) + ("…]" if s.size > 4 else "]")
-        return str(s)
-    return label
-
-
-# gymnasium envs name their actions only in their docs.
-KNOWN_ACTIONS = {"CartPole": ("left", "right"), "MountainCar": ("left", "none", "right"), "Acrobot": ("-1", "0", "+1"),
-                 "Taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
-                 "FrozenLake": ("left", "down", "right", "up"), "CliffWalking": ("up", "right", "down", "left"),
-                 "Blackjack": ("stick", "hit")}
-
-
-def action_names(session: "Session") -> tuple[str, ...]:
-    names = session.world.action_names
-    env_id = getattr(session.scene.env, "id", "")
-    for prefix, known in KNOWN_ACTIONS.items():
-        if env_id.startswith(prefix) and len(known) == len(names):
-            return known
-    return names
-
-
-class MainScreen(Screen):
+class MainScreen(CommandScreen):
     BINDINGS = [
-        _key("space", "toggle_training", "train/pause"),
-        _key("n", "hand_step", "step"),
-        _key("e", "hand_episode", "episode"),
+        _key("space", "toggle_training", "train/pause", title="Train / pause", help="Start or pause training"),
+        _key("n", "hand_step", "step", title="Step", help="One transition by hand"),
+        _key("e", "hand_episode", "episode", title="Episode", help="One episode by hand"),
         # Help and quit early: the footer (KeyBar) is cut at the right on narrow terminals.
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
-        _key("u", "policy_update", "policy update"),  # policy iteration only (check_action)
-        _key("r", "reset", "reset"),
+        _key("u", "policy_update", "policy update",  # policy iteration only (check_action)
+             title="Policy update", help="Make the policy greedy for the values so far, now"),
+        _key("r", "reset", "reset", title="Reset agent", help="A fresh agent; scene and hyperparameters stay"),
         _key("plus,equals_sign", "speed(1)", "faster"),
         _key("minus", "speed(-1)", "slower"),
-        _key("v", "toggle('show_values')", "values"),
-        _key("p", "toggle('show_policy')", "arrows"),
-        _key("t", "toggle('show_trail')", "trail", show=False),
-        _key("o", "optimum", "optimum"),
-        _key("s", "save", "save"),
-        _key("b", "keep_best", "keep best"),
-        _key("l", "load", "load"),
-        _key("c", "change_scene", "scene"),
-        _key("w", "edit_scene", "edit the world", show=False),
+        _key("v", "toggle('show_values')", "values", title="Toggle values", help="Show or hide the values"),
+        _key("p", "toggle('show_policy')", "arrows", title="Toggle policy arrows", help="Show or hide the policy arrows"),
+        _key("t", "toggle('show_trail')", "trail", show=False, title="Toggle trail", help="Show or hide the trail"),
+        _key("o", "optimum", "optimum", title="Optimum overlay",
+             help="Mark where the greedy policy is not optimal; tint by V* or V − V*; off"),
+        _key("s", "save", "save", title="Save agent", help="Save the agent to a file; the status bar says which"),
+        _key("b", "keep_best", "keep best", title="Keep best",
+             help="Keep the best evaluation's agent for s to save; again to stop"),
+        _key("l", "load", "load", title="Load agent", help="Load a saved agent"),
+        _key("c", "change_scene", "scene", title="Change scene", help="Pick a scene or open a scene file"),
+        _key("w", "edit_scene", "edit the world", show=False, title="Edit world",
+             help="Open this grid world in the scene editor"),
         _key("a", "choose_algorithm", "algorithm", show=False),
-        _key("x", "race", "race"),
+        _key("x", "race", "race", title="Race",
+             help="Race this agent against another algorithm or settings, on several seeds"),
     ]
 
     def __init__(self) -> None:
@@ -160,7 +126,7 @@ class MainScreen(Screen):
                     elif (ansi := AnsiView.make(scene)) is not None:
                         yield AnsiView(ansi, id="ansi")
                     else:
-                        yield ObservationView(OBS_LABELS.get(scene.env.id.split("-")[0], ()), id="observation")
+                        yield ObservationView(observation_labels(scene.env.id), id="observation")
                 yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
@@ -168,7 +134,8 @@ class MainScreen(Screen):
                 # imports them all); a new session lists them at once.
                 algorithms = self.rl_app.algorithms_for(scene) if self._listed else [session.algo]
                 panel = AgentPanel(session.algo, algorithms, specs(cls.Config),
-                                   session.snapshot.hyperparameters, cls.update_rule, id="agent")
+                                   lambda: self.session.snapshot.hyperparameters, self._set_hyperparameter,
+                                   cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
                 names = action_names(session)
@@ -370,54 +337,30 @@ class MainScreen(Screen):
 
     def action_help(self) -> None:
         self._acted()
-        self.rl_app.show_help()
+        self.rl_app.show_help(self.help_keys())
 
     async def action_quit(self) -> None:
         self._acted()
         await self.rl_app.action_quit()
 
+    # --- the palette and the help --------------------------------------------------------
+    def more_commands(self) -> Iterable[SystemCommand]:
+        app = self.rl_app
+        for name in bundled_names():
+            yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", partial(app.switch_scene, name))
+        for algo in app.algorithms_for(app.engine.session.scene):
+            yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", partial(app.switch_algorithm, algo))
+
+    def help_line(self, binding: Binding) -> tuple[str, str]:
+        key, what = super().help_line(binding)
+        return key, what + (" (policy iteration)" if binding.action == "policy_update" else "")
+
     # --- messages from the panels ----------------------------------------------------------
-    @on(HyperInput.Submitted)
-    def _typed(self, event: HyperInput.Submitted) -> None:
-        field = event.input
-        if isinstance(field, HyperInput):
-            self._set(field, event.value)
-
-    @on(HyperInput.Nudge)
-    def _nudge(self, event: HyperInput.Nudge) -> None:
-        field = event.field
-        current = self.session.snapshot.hyperparameters.get(field.param)
-        if isinstance(current, (int, float)):
-            self._set(field, nudged(current, field.spec, event.up))
-
-    @on(HyperToggle.Changed)
-    def _toggled(self, event: HyperToggle.Changed) -> None:
-        toggle = event.control
-        if isinstance(toggle, HyperToggle) and self._apply(toggle.param, event.value) is None:
-            with toggle.prevent(HyperToggle.Changed):
-                toggle.value = bool(self.session.snapshot.hyperparameters.get(toggle.param))
-
-    def _set(self, field: HyperInput, value: Any) -> None:
-        applied = self._apply(field.param, value)
-        if applied is None:
-            applied = self.session.snapshot.hyperparameters.get(field.param)
-        field.value = f"{applied:.6g}" if isinstance(applied, float) else str(applied)
-
-    def _apply(self, param: str, value: Any) -> Any:
-        """Set a hyperparameter; the value applied, or None (and a message) if it was refused."""
-        from rlplay.core.errors import HyperparameterError
-
-        panel = self.query_one(AgentPanel)
-        try:
-            applied = self.session.set_hyperparameter(param, value)
-        except HyperparameterError as exc:
-            message = f"{param}: {exc.message}"
-            panel.show_error(message)
-            self.notify(message, title="Refused", severity="error", timeout=4)
-            return None
-        panel.show_error("")
+    def _set_hyperparameter(self, name: str, value: Any) -> Any:
+        """The agent panel's setter: the session checks the value now and applies it between two steps."""
+        applied = self.session.set_hyperparameter(name, value)
         if not self.rl_app.engine.training:
-            self.rl_app.publish_soon()
+            self.rl_app.publish_soon()  # paused: a snapshot with the new value in it
         return applied
 
     @on(AgentPanel.AlgorithmChosen)

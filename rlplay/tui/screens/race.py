@@ -11,40 +11,39 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any
+from typing import Any, cast
 
-from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.css.query import NoMatches
-from textual.screen import Screen
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.errors import HyperparameterError
 from rlplay.core.params import specs
 from rlplay.core.race.runner import Race
-from rlplay.tui.widgets.agent_panel import AgentPanel, HyperInput, nudged, show_value
+from rlplay.tui.controls import AppControls
+from rlplay.tui.keys import CommandScreen, priority_key
+from rlplay.tui.widgets.agent_panel import AgentPanel, show_value
+from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.race_plot import RacePlot, colour, hex_colour
 from rlplay.tui.widgets.race_table import ContestantWorld, RaceTable
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel, even off the UI thread
 
 
-def _key(key: str, action: str, description: str, show: bool = True) -> Binding:
-    return Binding(key, action, description, show=show, priority=True)
+_key = priority_key  # each of this screen's keys works while a field has focus
 
 
-class RaceScreen(Screen):
+class RaceScreen(CommandScreen):
     BINDINGS = [
-        _key("space", "toggle_training", "train/pause all"),
-        _key("n", "hand('step')", "step all"),
-        _key("e", "hand('episode')", "episode all"),
-        _key("c", "next_contestant", "contestant"),
-        _key("s", "next_seed", "seed shown"),
-        _key("x", "end_race", "end race"),
+        _key("space", "toggle_training", "train/pause all", title="Train / pause all",
+             help="Start or pause every run of the race"),
+        _key("n", "hand('step')", "step all", title="Step all", help="One transition by hand on every run"),
+        _key("e", "hand('episode')", "episode all", title="Episode all", help="One episode by hand on every run"),
+        _key("c", "next_contestant", "contestant", title="Next contestant", help="Edit the next contestant's settings"),
+        _key("s", "next_seed", "seed shown", title="Next seed", help="Show the selected contestant's next seed"),
+        _key("x", "end_race", "end race", title="End race", help="Stop the race and go back to the agent"),
         _key("question_mark", "help", "help"),
         _key("q", "quit", "quit"),
     ]
@@ -74,13 +73,12 @@ class RaceScreen(Screen):
                 yield self._panel()
         yield RacePlot([c.name for c in race.contestants], solved=scene.solved, id="race-plot")
         yield RaceTable(id="race-table")
-        yield Footer()
+        yield KeyBar(self.BINDINGS)
 
     def _panel(self) -> AgentPanel:
         algo = self.race.contestants[self.selected].algo
-        panel = AgentPanel(algo, [algo], specs(agents.agent_class(algo).Config),
-                           self.race.hyperparameters(self.selected), id="race-agent")
-        return panel
+        return AgentPanel(algo, [algo], specs(agents.agent_class(algo).Config),
+                          lambda: self.race.hyperparameters(self.selected), self._set_hyperparameter, id="race-agent")
 
     def on_mount(self) -> None:
         self.title = f"rlplay · race · {self.race.models[0].scene.title}"
@@ -171,7 +169,7 @@ class RaceScreen(Screen):
 
     def action_help(self) -> None:
         self._acted()
-        self.app.show_help()  # type: ignore[attr-defined]
+        cast(AppControls, self.app).show_help(self.help_keys())
 
     async def action_quit(self) -> None:
         self._acted()
@@ -179,27 +177,8 @@ class RaceScreen(Screen):
         await self.app.action_quit()
 
     # --- settings --------------------------------------------------------------------------
-    @on(HyperInput.Submitted)
-    def _typed(self, event: HyperInput.Submitted) -> None:
-        if isinstance(event.input, HyperInput):
-            self._set(event.input, event.value)
-
-    @on(HyperInput.Nudge)
-    def _nudge(self, event: HyperInput.Nudge) -> None:
-        current = self.race.hyperparameters(self.selected).get(event.field.param)
-        if isinstance(current, (int, float)):
-            self._set(event.field, nudged(current, event.field.spec, event.up))
-
-    def _set(self, field: HyperInput, value: Any) -> None:
-        panel = self.query_one(AgentPanel)
-        try:
-            applied = self.race.set_hyperparameter(self.selected, field.param, value)
-        except HyperparameterError as exc:
-            message = f"{field.param}: {exc.message}"
-            panel.show_error(message)
-            self.notify(message, title="Refused", severity="error", timeout=4)
-            field.value = show_value(self.race.hyperparameters(self.selected).get(field.param))
-            return
-        panel.show_error("")
-        field.value = show_value(applied)
-        self.notify(f"{field.param}={show_value(applied)} for {self.race.contestants[self.selected].name}", timeout=2)
+    def _set_hyperparameter(self, name: str, value: Any) -> Any:
+        """The agent panel's setter: the selected contestant's seeds, all of them."""
+        applied = self.race.set_hyperparameter(self.selected, name, value)
+        self.notify(f"{name}={show_value(applied)} for {self.race.contestants[self.selected].name}", timeout=2)
+        return applied
