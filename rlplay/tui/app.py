@@ -22,6 +22,7 @@ from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.run.session import Session
+from rlplay.core.world.fit import fits
 from rlplay.core.world.scenes import Scene, bundled_names, load_scene
 from rlplay.tui.engine import Engine, Job
 from rlplay.tui.saving import save_agent, set_keep_best
@@ -285,7 +286,7 @@ class RlplayApp(App):
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
         if scene.source not in self._fits:
-            self._fits[scene.source] = [a for a in agents.ALGORITHMS if agents.fits(a, scene)]
+            self._fits[scene.source] = [a for a in agents.ALGORITHMS if fits(a, scene)]
         return self._fits[scene.source]
 
     # --- dialogs ---------------------------------------------------------------------------

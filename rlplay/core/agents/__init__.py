@@ -7,15 +7,13 @@ when an agent is built: listing, validating and tabular training never pay for t
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.errors import RlplayError
 from rlplay.core.params import build_config
 
-if TYPE_CHECKING:
-    from rlplay.core.world.scenes import Scene
-
-__all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "make_config", "fit_problem"]
+__all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "make_config", "require"]
 
 ALGORITHMS: dict[str, str] = {
     "q-learning": "rlplay.core.agents.q_learning:QLearning",
@@ -50,6 +48,13 @@ def _available_deep() -> None:
 _available_deep()
 
 
+def require(algo: str) -> str:
+    """``algo``, if it names an algorithm; RlplayError listing the algorithms otherwise."""
+    if algo not in ALGORITHMS:
+        raise RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(ALGORITHMS)}")
+    return algo
+
+
 def agent_class(algo: str) -> type[Agent]:
     module, _, cls = ALGORITHMS[algo].partition(":")
     return getattr(importlib.import_module(module), cls)
@@ -57,25 +62,3 @@ def agent_class(algo: str) -> type[Agent]:
 
 def make_config(algo: str, params: dict[str, Any], prefix: str = "") -> Any:
     return build_config(agent_class(algo).Config, params, prefix=prefix)
-
-
-def fit_problem(algo: str, scene: "Scene") -> str | None:
-    """Why ``algo`` cannot run on ``scene``, or None if it can."""
-    cls = agent_class(algo)
-    if scene.is_grid or not (cls.needs_model or not cls.tabular):
-        return None
-    import gymnasium
-
-    env = gymnasium.make(scene.env.id, **dict(scene.env.kwargs))
-    has_model = hasattr(env.unwrapped, "P")
-    space = env.observation_space
-    env.close()
-    if cls.needs_model and not has_model:
-        return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
-    if not cls.tabular and not isinstance(space, (gymnasium.spaces.Box, gymnasium.spaces.Discrete)):
-        return f"{algo} needs a vector or discrete observation; {scene.env.id} has a {type(space).__name__} (try monte-carlo or q-learning)"
-    return None
-
-
-def fits(algo: str, scene: "Scene") -> bool:
-    return fit_problem(algo, scene) is None

@@ -86,9 +86,7 @@ class Session:
     def __init__(self, scene: Scene, algo: str | None = None, params: Mapping[str, Any] | None = None,
                  seed: int | None = None) -> None:
         self.scene = scene
-        self.algo = algo or scene.algo
-        if self.algo not in agents.ALGORITHMS:
-            raise RlplayError(f"unknown algorithm {self.algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+        self.algo = agents.require(algo or scene.algo)
         cls = agents.agent_class(self.algo)
         # A scene's preset belongs to its own algorithm; another algorithm keeps the settings it shares.
         preset = dict(scene.agent) if self.algo == scene.algo else {
@@ -460,8 +458,8 @@ class Session:
         ``algo``: another algorithm, started fresh on the saved scene and given the saved state
         (``policy-evaluation`` evaluates the saved agent's greedy policy).
         """
-        if algo is not None and algo not in agents.ALGORITHMS:
-            raise RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
+        if algo is not None:
+            agents.require(algo)
         meta, state = read_agent_file(path)
         try:
             info = meta["scene"]

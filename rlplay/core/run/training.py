@@ -66,12 +66,15 @@ class RunSpec:
         """
         from rlplay.core import agents
         from rlplay.core.params import specs
+        from rlplay.core.world.fit import fit_problem
 
         scene = scene or self.scene()
         algo = self.algo or scene.algo
-        if algo not in agents.ALGORITHMS:
-            raise RlplayError(f"--algo: unknown algorithm {algo!r}; expected one of {', '.join(agents.ALGORITHMS)}")
-        problem = agents.fit_problem(algo, scene)
+        try:
+            agents.require(algo)
+        except RlplayError as exc:
+            raise RlplayError(f"--algo: {exc}") from None
+        problem = fit_problem(algo, scene)
         if problem:
             raise RlplayError(f"--algo: {problem}")
         known = specs(agents.agent_class(algo).Config)

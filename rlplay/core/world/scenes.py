@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
-from rlplay.core.errors import HyperparameterError, SceneError
+from rlplay.core.errors import SceneError
 from rlplay.core.paths import refuse_module_id
 
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
@@ -182,30 +182,11 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
+    # Here, not at the top: importing this module must not import the agents (and numpy with them).
+    from rlplay.core.world.fit import check_algo
+
     check_algo(scene, algo, agent_table)
     return scene
-
-
-def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
-    """Raise SceneError unless ``algo`` exists, fits the scene's world, and ``params`` are valid for it."""
-    from rlplay.core import agents
-
-    if algo not in agents.ALGORITHMS:
-        raise SceneError(scene.source, "agent.algo", f"unknown algorithm {algo!r}; expected one of " + ", ".join(agents.ALGORITHMS))
-    problem = agents.fit_problem(algo, scene)
-    if problem:
-        raise SceneError(scene.source, "agent.algo", problem)
-    from rlplay.core.params import specs
-
-    known = specs(agents.agent_class(algo).Config)
-    for key, value in params.items():
-        spec = known.get(key)
-        if spec is not None and isinstance(value, str) and spec.type is not str and not spec.choices:
-            raise SceneError(scene.source, field_prefix + key, f"expected {spec.describe()}, got {value!r}")
-    try:
-        agents.make_config(algo, dict(params), prefix=field_prefix)
-    except HyperparameterError as exc:
-        raise SceneError(scene.source, exc.name, exc.message) from None
 
 
 def _grid(r: "_Reader", t: dict) -> GridSpec:

@@ -1,0 +1,59 @@
+"""Whether an algorithm can run on a scene: it exists, its world suits it, its settings are valid.
+
+The one place that asks an algorithm about a scene: :func:`~rlplay.core.world.scenes.parse_scene`
+checks the scene's own preset with :func:`check_algo`, ``rlplay train --algo`` and the
+playground's race dialog ask :func:`fit_problem` / :func:`fits` about another algorithm.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Mapping
+
+from rlplay.core import agents
+from rlplay.core.errors import HyperparameterError, RlplayError, SceneError
+from rlplay.core.params import specs
+
+if TYPE_CHECKING:
+    from rlplay.core.world.scenes import Scene
+
+
+def fit_problem(algo: str, scene: "Scene") -> str | None:
+    """Why ``algo`` cannot run on ``scene``, or None if it can."""
+    cls = agents.agent_class(algo)
+    if scene.is_grid or not (cls.needs_model or not cls.tabular):
+        return None
+    import gymnasium
+
+    env = gymnasium.make(scene.env.id, **dict(scene.env.kwargs))
+    has_model = hasattr(env.unwrapped, "P")
+    space = env.observation_space
+    env.close()
+    if cls.needs_model and not has_model:
+        return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
+    if not cls.tabular and not isinstance(space, (gymnasium.spaces.Box, gymnasium.spaces.Discrete)):
+        return f"{algo} needs a vector or discrete observation; {scene.env.id} has a {type(space).__name__} (try monte-carlo or q-learning)"
+    return None
+
+
+def fits(algo: str, scene: "Scene") -> bool:
+    return fit_problem(algo, scene) is None
+
+
+def check_algo(scene: "Scene", algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
+    """Raise SceneError unless ``algo`` exists, fits the scene's world, and ``params`` are valid for it."""
+    try:
+        agents.require(algo)
+    except RlplayError as exc:
+        raise SceneError(scene.source, "agent.algo", str(exc)) from None
+    problem = fit_problem(algo, scene)
+    if problem:
+        raise SceneError(scene.source, "agent.algo", problem)
+    known = specs(agents.agent_class(algo).Config)
+    for key, value in params.items():
+        spec = known.get(key)
+        if spec is not None and isinstance(value, str) and spec.type is not str and not spec.choices:
+            raise SceneError(scene.source, field_prefix + key, f"expected {spec.describe()}, got {value!r}")
+    try:
+        agents.make_config(algo, dict(params), prefix=field_prefix)
+    except HyperparameterError as exc:
+        raise SceneError(scene.source, exc.name, exc.message) from None
