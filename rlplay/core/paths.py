@@ -1,15 +1,18 @@
-"""Served mode: the one folder a browser user's paths must stay inside.
+"""Paths: the one folder a served user's paths must stay inside, and writing a file whole.
 
 ``rlplay serve`` runs one playground process per browser tab, as the person who started the
 server, with ``RLPLAY_ROOT`` set to the served folder. In such a process every path a user types
 (save, load, open a scene, the editor's save) goes through :func:`confine`, and a scene's
 gymnasium id may not name a module to import (``module:Env``): the browser user must not be able
 to read or write outside the folder, or make the process import code.
+
+Every file rlplay writes (saved agents, scenes, a sweep's files) goes through :func:`write_atomic`.
 """
 
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 from rlplay.core.errors import RlplayError
@@ -70,3 +73,30 @@ def refuse_module_id(env_id: str) -> str | None:
         module = env_id.split(":", 1)[0]
         return f"{env_id!r} names a module to import ({module}); refused when served: expected a registered id such as CartPole-v1"
     return None
+
+
+def write_atomic(path: str | os.PathLike, data: str | bytes, error: type[RlplayError] = RlplayError) -> None:
+    """Write ``data`` (text as UTF-8) to ``path`` through a temporary file beside it, flushed to
+    disk, and a rename: a crash never leaves half a file. ``error`` says why not."""
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise error(f"{path}: cannot write here ({exc.strerror})") from None
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; what rlplay writes is an ordinary file
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise error(f"{path}: cannot write ({exc.strerror or exc})") from None
+        raise

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rlplay.core.errors import AgentFileError
-from rlplay.core.run import agent_file as persist
+from rlplay.core import paths
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import load_scene
 
@@ -88,7 +88,7 @@ def test_a_failed_save_keeps_the_old_file(tmp_path, monkeypatch, failing):
     def boom(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(persist.os, failing, boom)
+    monkeypatch.setattr(paths.os, failing, boom)  # where agent files are written
     newer = _trained(episodes=200)
     with pytest.raises((OSError, AgentFileError)):  # either, as long as it is not silent
         newer.save(str(path))

@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import pickle
-import tempfile
 import zipfile
 from typing import Any
 
 import numpy as np
 
-from rlplay.core.errors import AgentFileError, RlplayError
+from rlplay.core.errors import AgentFileError
+from rlplay.core.paths import write_atomic
 
 FORMAT = "rlplay-agent"
 VERSION = 1
@@ -43,31 +42,7 @@ def write_agent_file(path: str, meta: dict[str, Any], state: dict[str, Any]) -> 
             blob = io.BytesIO()
             torch.save(torch_state, blob)
             zf.writestr("torch.pt", blob.getvalue())
-    write_atomic(path, buf.getvalue())
-
-
-def write_atomic(path: str, data: bytes, error: type[RlplayError] = AgentFileError) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename; ``error`` says why not."""
-    folder = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".rlplay-", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise error(f"{path}: cannot write here ({exc.strerror})") from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a saved agent is an ordinary file
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        if isinstance(exc, OSError):
-            raise error(f"{path}: cannot write ({exc.strerror or exc})") from None
-        raise
+    write_atomic(path, buf.getvalue(), error=AgentFileError)
 
 
 def read_agent_file(path: str) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from rlplay.core.errors import RlplayError
+from rlplay.core.paths import write_atomic
 
 IDENTITY, RUNS, SUMMARY, METRICS = "sweep.json", "runs.jsonl", "summary.csv", "metrics"
 
@@ -115,14 +116,6 @@ class SweepDir:
         path = self.path / SUMMARY
         write_atomic(path, buffer.getvalue())
         return path
-
-
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path`` and rename it into place."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data.encode("utf-8") if isinstance(data, str) else data)
-    os.replace(tmp, path)
 
 
 def _difference(theirs: Mapping[str, Any], ours: Mapping[str, Any]) -> str | None:

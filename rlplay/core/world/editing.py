@@ -23,8 +23,7 @@ from tomlkit.exceptions import TOMLKitError
 from tomlkit.items import String, StringType
 
 from rlplay.core.errors import RlplayError, SceneError
-from rlplay.core.paths import typed_path
-from rlplay.core.run.agent_file import write_atomic
+from rlplay.core.paths import typed_path, write_atomic
 from rlplay.core.world.scenes import (
     CELL_TYPES,
     DEFAULT_LEGEND,
@@ -416,7 +415,7 @@ class SceneDraft:
         if self.problem is not None:
             raise RlplayError(f"not saved: {self.problem}")
         target = save_target(typed, editing=self.path)
-        write_atomic(str(target), self.text().encode("utf-8"), error=RlplayError)
+        write_atomic(target, self.text())
         self._clean = self.text()
         self.path, self.name, self.bundled = target, target.stem, False
         self._sync()  # messages now name the new file
