@@ -36,6 +36,24 @@ def test_grid_is_algos_times_every_setting_list_times_seeds_in_order():
     assert ids[0] == "sarsa__epsilon=0.1__alpha=0.5__seed=0" and len(set(ids)) == len(ids)
 
 
+def test_identity_is_what_sweep_json_has_always_held_so_old_folders_resume():
+    import hashlib
+    import pickle
+
+    from rlplay.core.world.scenes import load_scene
+
+    scene = load_scene("cliff")
+    spec = SweepSpec.from_scene(scene, algos=("sarsa", "q-learning"), seeds=(0, 1),
+                                sets=(("alpha", "--set alpha", ("0.1", "0.5")),), budget={"episodes": 20, "steps": None})
+    assert spec.identity() == {
+        "scene": "cliff", "scene_sha256": hashlib.sha256(scene.text.encode("utf-8")).hexdigest(),
+        "algos": ["sarsa", "q-learning"], "sets": {"alpha": ["0.1", "0.5"]}, "seeds": [0, 1], "budget": {"episodes": 20},
+    }
+    runs = spec.check()
+    assert pickle.loads(pickle.dumps(runs)) == runs  # what the process pool and Ray send
+    assert runs[0].scene() == spec.scene() == scene
+
+
 def test_a_grid_point_is_the_run_train_builds_from_the_same_flags():
     from rlplay.cli import build_parser
     from rlplay.cli.flags import run_spec

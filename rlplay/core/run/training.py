@@ -21,7 +21,7 @@ from rlplay.core.optimum import compare_agent
 from rlplay.core.run.evaluation import EvalPlan, EvalRecord
 from rlplay.core.run.metrics import EpisodeRecord
 from rlplay.core.run.session import Session, eval_plan
-from rlplay.core.world.scenes import Scene, load_scene, parse_scene
+from rlplay.core.world.scenes import Scene, SceneText
 
 # The RunSpec fields that say how long a run trains and how it is evaluated (None: the scene's own):
 # the flags train, sweep and race share, and what a sweep passes to every run unchanged.
@@ -32,9 +32,7 @@ BUDGET_FIELDS = ("episodes", "steps", "eval_episodes", "eval_every", "checkpoint
 class RunSpec:
     """One training run, as asked for. Flags are kept as typed and checked by :meth:`check`."""
 
-    scene_text: str
-    scene_name: str
-    scene_source: str
+    scene_text: SceneText
     algo: str | None = None  # None: the scene's preset
     settings: tuple[tuple[str, str, Any], ...] = ()  # (hyperparameter, flag as typed, value as typed)
     seed: int | None = None  # None: the scene's
@@ -49,15 +47,14 @@ class RunSpec:
 
     @classmethod
     def from_scene(cls, ref: str | Scene, **fields: Any) -> "RunSpec":
-        scene = load_scene(ref) if isinstance(ref, str) else ref
-        return cls(scene_text=scene.text, scene_name=scene.name, scene_source=scene.source, **fields)
+        return cls(scene_text=SceneText.of(ref), **fields)
 
     def with_(self, **changes: Any) -> "RunSpec":
         return replace(self, **changes)
 
     # --- what the run will be --------------------------------------------------------------
     def scene(self) -> Scene:
-        return parse_scene(self.scene_text, source=self.scene_source, name=self.scene_name)
+        return self.scene_text.parse()
 
     def check(self, scene: Scene | None = None) -> tuple[Scene, str, dict[str, Any]]:
         """Validate everything without building envs or agents: (scene, algo, typed settings).

@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.run.training import BUDGET_FIELDS, RunSpec
-from rlplay.core.world.scenes import Scene, load_scene, parse_scene
+from rlplay.core.world.scenes import Scene, SceneText, load_scene
 
 MAX_RUNS = 100_000  # a typo such as --seeds 0-9999999 should not build ten million specs
 _SAFE = re.compile(r"[^A-Za-z0-9._=+-]")
@@ -27,9 +27,7 @@ _SAFE = re.compile(r"[^A-Za-z0-9._=+-]")
 class SweepSpec:
     """What a sweep runs. Values are kept as typed; :meth:`check` validates them as ``train`` does."""
 
-    scene_text: str
-    scene_name: str
-    scene_source: str
+    scene_text: SceneText
     algos: tuple[str, ...]
     sets: tuple[tuple[str, str, tuple[str, ...]], ...] = ()  # (hyperparameter, flag as typed, values as typed)
     seeds: tuple[int, ...] = (0,)
@@ -38,11 +36,10 @@ class SweepSpec:
     @classmethod
     def from_scene(cls, ref: str | Scene, *, algos: tuple[str, ...] = (), **fields: Any) -> "SweepSpec":
         scene = load_scene(ref) if isinstance(ref, str) else ref
-        return cls(scene_text=scene.text, scene_name=scene.name, scene_source=scene.source,
-                   algos=tuple(algos) or (scene.algo,), **fields)
+        return cls(scene_text=SceneText.of(scene), algos=tuple(algos) or (scene.algo,), **fields)
 
     def scene(self) -> Scene:
-        return parse_scene(self.scene_text, source=self.scene_source, name=self.scene_name)
+        return self.scene_text.parse()
 
     def configurations(self) -> list[tuple[str, tuple[tuple[str, str, str], ...]]]:
         """(algo, settings) of every configuration, in grid order: a run per seed each."""
@@ -57,8 +54,7 @@ class SweepSpec:
         for algo, settings in self.configurations():
             for seed in self.seeds:
                 labels = {"algo": algo, **{name: value for name, _, value in settings}, "seed": seed}
-                runs.append(RunSpec(scene_text=self.scene_text, scene_name=self.scene_name,
-                                    scene_source=self.scene_source, algo=algo, settings=settings,
+                runs.append(RunSpec(scene_text=self.scene_text, algo=algo, settings=settings,
                                     seed=seed, labels=labels, **budget))
         return runs
 
@@ -84,8 +80,8 @@ class SweepSpec:
     def identity(self) -> dict[str, Any]:
         """What makes two sweeps the same sweep (kept in sweep.json; --resume compares it)."""
         return {
-            "scene": self.scene_name,
-            "scene_sha256": hashlib.sha256(self.scene_text.encode("utf-8")).hexdigest(),
+            "scene": self.scene_text.name,
+            "scene_sha256": hashlib.sha256(self.scene_text.text.encode("utf-8")).hexdigest(),
             "algos": list(self.algos),
             "sets": {name: list(values) for name, _, values in self.sets},
             "seeds": list(self.seeds),

@@ -51,7 +51,7 @@ def failed(spec: RunSpec, error: BaseException | str) -> Outcome:
         text = " ".join(str(error).split())  # one line, as the CLI prints errors
         # Input errors read as they do from `rlplay train`; anything else says what it was.
         error = text if isinstance(error, RlplayError) and text else f"{type(error).__name__}: {text}".rstrip(": ")
-    record = {"run_id": run_id(spec.labels), "labels": dict(spec.labels), "scene": spec.scene_name,
+    record = {"run_id": run_id(spec.labels), "labels": dict(spec.labels), "scene": spec.scene_text.name,
               "algo": spec.algo, "seed": spec.seed, "error": error}
     return {"record": record, "metrics": None}
 

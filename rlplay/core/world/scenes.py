@@ -102,6 +102,24 @@ class Scene:
         return isinstance(self.env, GridSpec)
 
 
+@dataclass(frozen=True)
+class SceneText:
+    """A scene as it travels (to a worker process, a Ray task): its TOML text, not its path."""
+
+    text: str
+    name: str
+    source: str  # the file it came from, for messages
+
+    @classmethod
+    def of(cls, ref: str | Scene) -> "SceneText":
+        """A bundled scene's name or a scene file (loaded, so checked), or a scene already loaded."""
+        scene = load_scene(ref) if isinstance(ref, str) else ref
+        return cls(text=scene.text, name=scene.name, source=scene.source)
+
+    def parse(self) -> Scene:
+        return parse_scene(self.text, source=self.source, name=self.name)
+
+
 def scenes_dir() -> Path:
     """Where the bundled scenes are: the package data of ``rlplay.scenes``."""
     return Path(str(resources.files("rlplay.scenes")))
