@@ -7,7 +7,8 @@ gymnasium's toy-text worlds) :func:`solve` computes, once per world and γ:
   be in (:func:`reachable`): the yardstick for its values and its greedy policy;
 * the best expected return from the start within the episode's step limit (the evaluation cap
   where there is none), undiscounted the way the reward plot shows returns, by backward
-  induction over the steps left (:mod:`rlplay.core.exact` does the same with dense arrays).
+  induction over the steps left (the tests' oracle ``tests/support/exact.py`` does the same
+  with dense arrays).
 
 The model is kept sparse (one row per outcome), so a 120 × 120 maze costs milliseconds a sweep.
 :func:`compare` says where a greedy policy is optimal and how far its values are from V*.

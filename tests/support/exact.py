@@ -15,11 +15,10 @@ the optimum. Returns are undiscounted by default (γ = 1), the way the reward pl
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 import numpy as np
 
-Model = Mapping[int, Mapping[int, Sequence[tuple[float, int, float, bool]]]]
+from rlplay.core.optimum import Model
 
 
 @dataclass(frozen=True)
@@ -92,7 +91,7 @@ def policy_value(model: Model | DenseModel, policy: np.ndarray, horizon: int, ga
 
 
 @dataclass(frozen=True)
-class Optimum:
+class HorizonValues:
     """The best expected return within a step limit, and the policy that gets it.
 
     ``policy[k - 1, s]`` is the best action in state s with k steps left (ties: the lowest action).
@@ -107,7 +106,7 @@ class Optimum:
         return bool(np.any(self.policy != self.policy[-1])) if len(self.policy) else False
 
 
-def optimum(model: Model | DenseModel, horizon: int, gamma: float = 1.0) -> Optimum:
+def optimum(model: Model | DenseModel, horizon: int, gamma: float = 1.0) -> HorizonValues:
     """The best any policy can do within ``horizon`` steps: backward induction over the steps left."""
     m = _as_dense(model)
     v = np.zeros(m.n_states)
@@ -116,5 +115,5 @@ def optimum(model: Model | DenseModel, horizon: int, gamma: float = 1.0) -> Opti
         q = m.reward + gamma * m.going_on @ v
         policy[k] = q.argmax(axis=1)
         v = q.max(axis=1)
-    return Optimum(values=v, policy=policy)
+    return HorizonValues(values=v, policy=policy)
 

@@ -22,6 +22,7 @@ from typing import Any, ClassVar, Mapping, NamedTuple, Sequence
 import gymnasium as gym
 import numpy as np
 
+from rlplay.core.optimum import Model
 from rlplay.core.params import as_dict, with_value
 
 
@@ -55,7 +56,7 @@ class World:
     observation_space: gym.Space
     action_space: gym.spaces.Discrete
     action_names: tuple[str, ...]
-    model: Mapping[int, Mapping[int, list]] | None = None  # P[s][a] = [(p, s', r, terminated), ...]
+    model: Model | None = None  # P[s][a] = [(p, s', r, terminated), ...]
 
     @property
     def n_actions(self) -> int:
