@@ -11,7 +11,7 @@ import pytest
 
 from rlplay.core.errors import RlplayError, SceneError
 from rlplay.core.run import session as session_module
-from rlplay.core.run.evaluation import CHECKPOINT, FINAL, episode_seed
+from rlplay.core.run.evaluation import CHECKPOINT, FINAL, episode_seed, eval_plan
 from rlplay.core.run.session import Session
 from rlplay.core.run.training import RunSpec, run_training
 from rlplay.core.world.scenes import load_scene, parse_scene
@@ -98,11 +98,11 @@ def test_keep_best_restores_the_best_state(tmp_path, keep_best):
 def test_kept_state_is_a_copy_not_the_live_table():
     scene = load_scene("cliff")
     session = Session(scene, algo="q-learning", seed=2)
-    session.set_eval_plan(session_module.eval_plan(scene, every=300, keep_best=True))
+    session.set_eval_plan(eval_plan(scene, every=300, keep_best=True))
     session.run(steps=300)
     assert session.evaluations.best.steps == 300
     kept = session.evaluations.best_state["q_table"].copy()
-    session.set_eval_plan(session_module.eval_plan(scene, keep_best=True))  # no more evaluations
+    session.set_eval_plan(eval_plan(scene, keep_best=True))  # no more evaluations
     session.run(steps=3000)
     assert np.array_equal(session.evaluations.best_state["q_table"], kept)  # training went on without touching it
     assert not np.array_equal(session.agent.state_dict()["q_table"], kept)
@@ -168,7 +168,7 @@ def test_summary_reports_evaluations():
 def test_a_stop_during_an_evaluation_leaves_it_due_and_the_rerun_is_the_same():
     def session():
         s = Session(load_scene("frozenlake"), algo="q-learning", seed=4)
-        s.set_eval_plan(session_module.eval_plan(s.scene, every=500, episodes=200))
+        s.set_eval_plan(eval_plan(s.scene, every=500, episodes=200))
         return s
 
     whole = session()

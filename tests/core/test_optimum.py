@@ -9,7 +9,8 @@ import pytest
 
 from rlplay.core import optimum
 from rlplay.core.envs import GridWorld, make_env
-from rlplay.core.run.session import EVAL_CAP, Session
+from rlplay.core.run.greedy import EVAL_CAP
+from rlplay.core.run.session import Session
 from rlplay.core.run.training import RunSpec, run_training
 from rlplay.core.world.mazes import open_maze_map, open_maze_scene
 from rlplay.core.world.scenes import bundled_names, load_scene

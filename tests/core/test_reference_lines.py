@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from rlplay.core.envs import GridWorld
-from rlplay.core.run.session import EVAL_CAP, Session
+from rlplay.core.run.greedy import EVAL_CAP
+from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import bundled_names, load_scene
 
 GRID_SCENES = [name for name in bundled_names() if load_scene(name).is_grid]

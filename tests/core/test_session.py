@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from rlplay.core.run.metrics import EpisodeRecord, ReturnHistory, RunStats
-from rlplay.core.run.session import Session, Snapshot
+from rlplay.core.run.session import Session
+from rlplay.core.run.snapshot import Snapshot
 from rlplay.core.world.scenes import load_scene
 
 
@@ -149,13 +150,13 @@ def test_snapshot_is_immutable_and_does_not_follow_training():
 
 
 def test_snapshot_observation_arrays_are_read_only():
-    from rlplay.core.run.session import _frozen
+    from rlplay.core.run.snapshot import frozen
 
     obs = np.arange(4.0)
-    frozen = _frozen(obs)
-    assert not frozen.flags.writeable and np.array_equal(frozen, obs)
+    held = frozen(obs)
+    assert not held.flags.writeable and np.array_equal(held, obs)
     obs[0] = 9.0
-    assert frozen[0] == 0.0
+    assert held[0] == 0.0
 
 
 def test_snapshot_counts_and_history():

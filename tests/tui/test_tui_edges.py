@@ -197,7 +197,7 @@ async def test_cartpole_pole_is_drawn_at_its_angle_between_the_limits():
         view = app.screen.query_one("#cartpole")
 
         def picture(theta: float) -> list[str]:
-            view.show(SimpleNamespace(extra={"raw_obs": np.array([0.0, 0.0, theta, 0.0])}, obs=None))
+            view.show(SimpleNamespace(raw_obs=np.array([0.0, 0.0, theta, 0.0]), obs=None))
             return view.render().plain.splitlines()
 
         def pole_columns(rows: list[str]) -> list[int]:

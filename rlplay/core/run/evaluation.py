@@ -17,7 +17,10 @@ from __future__ import annotations
 import copy
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
+
+if TYPE_CHECKING:
+    from rlplay.core.world.scenes import Scene
 
 CHECKPOINT, FINAL = 1, 2  # seed streams
 _STREAM = 2**96  # far above any training seed, and above run seed × 2**32
@@ -38,6 +41,14 @@ class EvalPlan:
     solved: float | None = None  # a mean at or above this is "solved"
     stop_on_solved: bool = False
     keep_best: bool = False
+
+
+def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
+    """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
+    plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
+            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
+    plan.update({k: v for k, v in changes.items() if v is not None})
+    return EvalPlan(**plan)
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,66 +12,24 @@ import math
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, NamedTuple, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
 from rlplay.core import agents
-from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.agents.base import Agent, Transition, World
 from rlplay.core.envs import make_env, step_limit
 from rlplay.core.errors import AgentFileError, RlplayError
 from rlplay.core.optimum import Optimum, Report, Reporter, for_env
 from rlplay.core.params import specs, with_value
 from rlplay.core.run.agent_file import read_agent_file, write_agent_file
-from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed
+from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed, eval_plan
+from rlplay.core.run.greedy import EVAL_CAP, play_greedy
 from rlplay.core.run.metrics import EpisodeRecord, RunStats
+from rlplay.core.run.snapshot import Snapshot, StepResult, frozen
 from rlplay.core.world.scenes import Scene, parse_scene
 
-EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit of its own
 TRAIL_LENGTH = 400
-
-
-class StepResult(NamedTuple):
-    """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
-
-    transition: Transition
-    update: Update
-    episode: EpisodeRecord | None
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """An immutable picture of a session, safe to read from any thread."""
-
-    version: int
-    scene: str
-    algo: str
-    seed: int
-    episodes: int  # finished episodes
-    steps: int  # total env steps
-    episode_steps: int  # steps into the current episode
-    episode_return: float
-    obs: Any  # the current observation
-    last_return: float | None
-    mean_return_100: float | None
-    best_return: float | None
-    epsilon: float | None
-    steps_per_second: float
-    hyperparameters: Mapping[str, Any]
-    view: AgentView
-    trail: tuple[int, ...]  # states visited this episode (discrete worlds)
-    history: tuple[tuple[int, ...], tuple[float, ...]]  # downsampled (episode, mean return)
-    markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
-    last_step: StepResult | None = None  # the last hand step, for the inspector
-    extra: Mapping[str, Any] = field(default_factory=dict)
-    evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
-    solved_at_steps: int | None = None
-    best_eval: EvalRecord | None = None  # the best evaluation so far
-    keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
-    kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
-    optimum: Optimum | None = None  # the world's exact optimum, once found (see Session.find_optimum)
-    optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
 
 
 def _stopper(stop: Callable[[], bool] | threading.Event | None) -> Callable[[], bool]:
@@ -273,58 +231,11 @@ class Session:
         the checkpoints while training never share an episode with each other or with training.
         """
         seeds = [seed + i if seed is not None else episode_seed(self.seed, stream, i) for i in range(first, first + episodes)]
-        return self._play_greedy(seeds, lambda: False) or []  # never stopped: always a list
+        return play_greedy(self.agent, self._eval_env, seeds, lambda: False) or []  # never stopped: always a list
 
-    def _play_greedy(self, seeds: list[int], stop: Callable[[], bool]) -> list[float] | None:
-        """One greedy episode per seed; None if ``stop`` said so first (checked every episode or lockstep)."""
-        if type(self.agent).greedy_batch is not Agent.greedy_batch:
-            return self._evaluate_in_lockstep(seeds, stop)
-        env = make_env(self.scene, discrete_obs=type(self.agent).tabular)
-        cap = step_limit(env) or EVAL_CAP
-        greedy = self.agent.greedy
-        returns = []
-        try:
-            for episode_seed_ in seeds:
-                if stop():
-                    return None
-                obs, _ = env.reset(seed=episode_seed_)
-                total = 0.0
-                for _ in range(cap):
-                    obs, reward, terminated, truncated, _ = env.step(greedy(obs))
-                    total += float(reward)
-                    if terminated or truncated:
-                        break
-                returns.append(total)
-        finally:
-            env.close()
-        return returns
-
-    def _evaluate_in_lockstep(self, seeds: list[int], stop: Callable[[], bool], width: int = 50) -> list[float] | None:
-        """Up to ``width`` episodes at a time, one env each, all actions from one forward pass."""
-        returns: list[float] = []
-        for start in range(0, len(seeds), width):
-            envs = [make_env(self.scene, discrete_obs=type(self.agent).tabular) for _ in seeds[start:start + width]]
-            try:
-                obs = [env.reset(seed=s)[0] for env, s in zip(envs, seeds[start:])]
-                totals = [0.0] * len(envs)
-                live = list(range(len(envs)))
-                for _ in range(step_limit(envs[0]) or EVAL_CAP):
-                    if stop():
-                        return None
-                    still = []
-                    for i, action in zip(live, self.agent.greedy_batch([obs[i] for i in live])):
-                        obs[i], reward, terminated, truncated, _ = envs[i].step(action)
-                        totals[i] += float(reward)
-                        if not (terminated or truncated):
-                            still.append(i)
-                    live = still
-                    if not live:
-                        break
-                returns += totals
-            finally:
-                for env in envs:
-                    env.close()
-        return returns
+    def _eval_env(self) -> Any:
+        """A fresh env for greedy episodes, made as the training env was."""
+        return make_env(self.scene, discrete_obs=type(self.agent).tabular)
 
     def evaluate_now(self, stop: Callable[[], bool] = lambda: False) -> EvalRecord | None:
         """A checkpoint evaluation by the plan, recorded (and the state kept if it is the best).
@@ -335,7 +246,7 @@ class Session:
         evals = self.evaluations
         t0 = time.perf_counter()
         seeds = [episode_seed(self.seed, CHECKPOINT, i) for i in range(evals.episodes_played, evals.episodes_played + evals.plan.episodes)]
-        returns = self._play_greedy(seeds, stop)
+        returns = play_greedy(self.agent, self._eval_env, seeds, stop)
         if returns is None:
             evals.seconds += time.perf_counter() - t0
             return None
@@ -389,12 +300,12 @@ class Session:
         return Snapshot(
             version=self._version, scene=self.scene.name, algo=self.algo, seed=self.seed,
             episodes=stats.episodes, steps=self.total_steps, episode_steps=self.episode_steps,
-            episode_return=self.episode_return, obs=_frozen(self.obs),
+            episode_return=self.episode_return, obs=frozen(self.obs),
             last_return=stats.last.ret if stats.last else None, mean_return_100=stats.mean_recent,
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
-            markers=tuple(stats.markers), last_step=last_step, extra=self._extra(),
+            markers=tuple(stats.markers), last_step=last_step, raw_obs=self._raw_obs(),
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
             kept_eval=self.evaluations.kept, optimum=self.known_optimum,
@@ -407,10 +318,9 @@ class Session:
             return None
         return self._reports.get(opt, self.agent, fresh=not watched)
 
-    def _extra(self) -> dict[str, Any]:
-        # A discretised env's own observation, so a view can draw the real state (the cart and pole).
-        raw = getattr(self.env, "last_raw", None)
-        return {"raw_obs": _frozen(np.asarray(raw, dtype=np.float64))} if raw is not None else {}
+    def _raw_obs(self) -> Any:
+        raw = getattr(self.env, "last_raw", None)  # only a discretised env has one
+        return frozen(np.asarray(raw, dtype=np.float64)) if raw is not None else None
 
     def publish(self) -> Snapshot:
         """Make a fresh snapshot now (e.g. after a change while paused)."""
@@ -480,19 +390,3 @@ class Session:
             raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
         session.publish()
         return session
-
-
-def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
-    """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
-    plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
-            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
-    plan.update({k: v for k, v in changes.items() if v is not None})
-    return EvalPlan(**plan)
-
-
-def _frozen(obs: Any) -> Any:
-    if isinstance(obs, np.ndarray):
-        out = obs.copy()
-        out.flags.writeable = False
-        return out
-    return obs

@@ -18,9 +18,9 @@ from typing import Any, Callable, Mapping
 
 from rlplay.core.errors import DivergenceError, HyperparameterError, RlplayError
 from rlplay.core.optimum import compare_agent
-from rlplay.core.run.evaluation import EvalPlan, EvalRecord
+from rlplay.core.run.evaluation import EvalPlan, EvalRecord, eval_plan
 from rlplay.core.run.metrics import EpisodeRecord
-from rlplay.core.run.session import Session, eval_plan
+from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, SceneText
 
 # The RunSpec fields that say how long a run trains and how it is evaluated (None: the scene's own):

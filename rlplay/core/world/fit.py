@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from rlplay.core.world.scenes import Scene
 
 
-def fit_problem(algo: str, scene: "Scene") -> str | None:
+def fit_problem(algo: str, scene: Scene) -> str | None:
     """Why ``algo`` cannot run on ``scene``, or None if it can."""
     cls = agents.agent_class(algo)
     if scene.is_grid or not (cls.needs_model or not cls.tabular):
@@ -35,11 +35,11 @@ def fit_problem(algo: str, scene: "Scene") -> str | None:
     return None
 
 
-def fits(algo: str, scene: "Scene") -> bool:
+def fits(algo: str, scene: Scene) -> bool:
     return fit_problem(algo, scene) is None
 
 
-def check_algo(scene: "Scene", algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
+def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
     """Raise SceneError unless ``algo`` exists, fits the scene's world, and ``params`` are valid for it."""
     try:
         agents.require(algo)

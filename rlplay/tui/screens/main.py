@@ -40,7 +40,8 @@ from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
-    from rlplay.core.run.session import Session, Snapshot
+    from rlplay.core.run.session import Session
+    from rlplay.core.run.snapshot import Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 OBS_LABELS = {  # gymnasium documents what each number is; these are its names

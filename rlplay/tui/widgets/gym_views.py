@@ -22,7 +22,7 @@ SMALL_POLE_CELLS = 4  # in terminals under 30 rows
 
 def raw_observation(snap: Any) -> np.ndarray | None:
     """The env's real observation: the discretiser's input for tabular agents, else obs itself."""
-    raw = snap.extra.get("raw_obs") if snap.extra else None
+    raw = snap.raw_obs
     if raw is None and isinstance(snap.obs, np.ndarray):
         raw = snap.obs
     return None if raw is None else np.asarray(raw, dtype=np.float64)

@@ -1,0 +1,68 @@
+"""What a session publishes: an immutable :class:`Snapshot` a UI polls, and a hand step's result.
+
+The trainer thread makes them (:meth:`rlplay.core.run.session.Session.publish`); any thread may
+read them, so they hold copies, and their arrays are read-only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, NamedTuple
+
+import numpy as np
+
+from rlplay.core.agents.base import AgentView, Transition, Update
+from rlplay.core.optimum import Optimum, Report
+from rlplay.core.run.evaluation import EvalRecord
+from rlplay.core.run.metrics import EpisodeRecord
+
+
+class StepResult(NamedTuple):
+    """One hand step: the transition, the update it caused, and the episode it ended (if any)."""
+
+    transition: Transition
+    update: Update
+    episode: EpisodeRecord | None
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """An immutable picture of a session, safe to read from any thread."""
+
+    version: int
+    scene: str
+    algo: str
+    seed: int
+    episodes: int  # finished episodes
+    steps: int  # total env steps
+    episode_steps: int  # steps into the current episode
+    episode_return: float
+    obs: Any  # the current observation
+    last_return: float | None
+    mean_return_100: float | None
+    best_return: float | None
+    epsilon: float | None
+    steps_per_second: float
+    hyperparameters: Mapping[str, Any]
+    view: AgentView
+    trail: tuple[int, ...]  # states visited this episode (discrete worlds)
+    history: tuple[tuple[int, ...], tuple[float, ...]]  # downsampled (episode, mean return)
+    markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
+    last_step: StepResult | None = None  # the last hand step, for the inspector
+    raw_obs: Any = None  # a discretised env's own observation, so a view can draw the real state (the cart and pole)
+    evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
+    solved_at_steps: int | None = None
+    best_eval: EvalRecord | None = None  # the best evaluation so far
+    keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
+    kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
+    optimum: Optimum | None = None  # the world's exact optimum, once found (see Session.find_optimum)
+    optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
+
+
+def frozen(obs: Any) -> Any:
+    """``obs`` as a snapshot holds it: an array is copied and made read-only."""
+    if isinstance(obs, np.ndarray):
+        out = obs.copy()
+        out.flags.writeable = False
+        return out
+    return obs
