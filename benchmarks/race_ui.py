@@ -25,7 +25,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from ui_throughput import Driver, percentile, rss_mb  # noqa: E402
 
-from rlplay.core.race.runner import Race, contestants  # noqa: E402
+from rlplay.core.race.contestants import contestants  # noqa: E402
+from rlplay.core.race.runner import Race  # noqa: E402
 from rlplay.core.run.session import Session  # noqa: E402
 from rlplay.core.sweep.grid import SweepSpec  # noqa: E402
 from rlplay.tui.app import RlplayApp  # noqa: E402

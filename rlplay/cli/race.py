@@ -20,7 +20,7 @@ from rlplay.core.errors import RlplayError
 def race_contestants(args: Any):
     """The contestants the flags ask for, every value checked before any process starts."""
     from rlplay.cli.flags import sweep_spec
-    from rlplay.core.race.runner import contestants, race_seeds
+    from rlplay.core.race.contestants import contestants, race_seeds
 
     seeds = race_seeds(args.seeds)
     args.seeds = ",".join(str(s) for s in seeds)  # a count becomes the seeds it means
@@ -42,6 +42,7 @@ def run(args: Any) -> int:
 
 def _headless(args: Any, field) -> int:
     from rlplay.core.race.runner import Race
+    from rlplay.core.race.table import table_text
 
     scene = field[0].runs[0].scene()
     if all(v is None for v in field[0].runs[0].budget(scene)):
@@ -82,17 +83,3 @@ def _headless(args: Any, field) -> int:
     else:
         print(table_text(rows, scene.solved))
     return 1 if any(row.errors for row in rows) else 0
-
-
-def table_text(rows, solved: float | None) -> str:
-    """The race table as plain text (the playground draws the same columns)."""
-    from rlplay.core.race.runner import TABLE_HEADER, cells
-
-    header = TABLE_HEADER
-    lines = [header] + [cells(row) for row in rows]
-    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
-    text = ["  ".join(cell.ljust(w) if i == 0 else cell.rjust(w) for i, (cell, w) in enumerate(zip(line, widths)))
-            for line in lines]
-    if solved is not None:
-        text.append(f"solved level {solved:g}; returns are mean over seeds, the range is the seeds' lowest and highest")
-    return "\n".join(text)

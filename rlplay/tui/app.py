@@ -30,7 +30,8 @@ from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, Scene
 from rlplay.tui.screens.main import MainScreen
 
 if TYPE_CHECKING:
-    from rlplay.core.race.runner import Contestant, Race
+    from rlplay.core.race.contestants import Contestant
+    from rlplay.core.race.runner import Race
     from rlplay.core.world.editing import SceneDraft
 
 def _is_race(screen: Screen) -> bool:
@@ -268,7 +269,7 @@ class RlplayApp(App):
         self.push_screen(RaceScreen(self.race))
 
     def race_against(self, algo: str, settings: str, seeds: str) -> None:
-        from rlplay.core.race.runner import against
+        from rlplay.core.race.contestants import against
 
         try:
             contestants = against(self.session, algo, settings, seeds)

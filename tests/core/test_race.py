@@ -10,7 +10,8 @@ from tui_support import grid_scene
 
 from rlplay.cli import main
 from rlplay.core.errors import RlplayError
-from rlplay.core.race.runner import Race, against, contestants, race_seeds
+from rlplay.core.race.contestants import against, contestants, race_seeds
+from rlplay.core.race.runner import Race
 from rlplay.core.run.session import Session
 from rlplay.core.sweep.grid import SweepSpec
 

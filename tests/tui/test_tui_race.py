@@ -7,7 +7,7 @@ import os
 from proc_support import alive, workers
 from tui_support import grid_scene, make_app, sync, wait_for
 
-from rlplay.core.race.runner import contestants
+from rlplay.core.race.contestants import contestants
 from rlplay.core.sweep.grid import SweepSpec
 from rlplay.tui.screens.dialogs import RaceDialog
 from rlplay.tui.screens.main import MainScreen

@@ -319,7 +319,7 @@ solved = -17.0
 
 def test_race_on_the_cliff_after_hand_episodes(snap_compare):
     """SARSA against Q-learning, 3 seeds each, 30 episodes by hand: the plot's bands and legend."""
-    from rlplay.core.race.runner import contestants
+    from rlplay.core.race.contestants import contestants
     from rlplay.core.run.session import Session
     from rlplay.core.sweep.grid import SweepSpec
     from rlplay.tui.app import RlplayApp

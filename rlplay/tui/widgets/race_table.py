@@ -12,7 +12,7 @@ from textual.containers import Vertical
 from textual.widgets import Static
 
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.race.runner import TABLE_HEADER, Row, cells
+from rlplay.core.race.table import TABLE_HEADER, Row, cells
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.race_plot import colour, hex_colour
 
