@@ -184,7 +184,7 @@ async def test_a_served_scene_file_naming_a_module_is_refused_in_the_app(served)
 
 @pytest.mark.parametrize("typed", ["../out.toml", "/tmp/out.toml"])
 def test_the_editor_saves_only_inside_the_served_folder(served, typed):
-    from rlplay.core.world.editing import save_target
+    from rlplay.core.world.editing_files import save_target
 
     with pytest.raises(PathRefused):
         save_target(typed)

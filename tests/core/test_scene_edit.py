@@ -12,7 +12,8 @@ import pytest
 from cli_support import same_world
 
 from rlplay.core.errors import RlplayError
-from rlplay.core.world.editing import NEW_WORLD, SceneDraft, save_target
+from rlplay.core.world.editing import SceneDraft
+from rlplay.core.world.editing_files import NEW_WORLD, save_target
 from rlplay.core.world.scenes import CellType, load_scene, scenes_dir
 
 COMMENTED = '''# my world: comments and key order must survive the editor

@@ -23,7 +23,8 @@ from tomlkit.exceptions import TOMLKitError
 from tomlkit.items import String, StringType
 
 from rlplay.core.errors import RlplayError, SceneError
-from rlplay.core.paths import typed_path, write_atomic
+from rlplay.core.paths import write_atomic
+from rlplay.core.world.editing_files import free_path, opening, save_target
 from rlplay.core.world.scenes import (
     CELL_TYPES,
     DEFAULT_LEGEND,
@@ -33,8 +34,6 @@ from rlplay.core.world.scenes import (
     bundled_names,
     is_bundled,
     parse_scene,
-    read_text,
-    resolve,
 )
 
 # The character each cell type is painted with, and the one tried first for a cell of its own.
@@ -55,33 +54,6 @@ FIELDS: dict[str, tuple[tuple[str, ...], type, Any]] = {
     "wind": (("env", "wind"), list, None),
 }
 TRUE, FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
-
-NEW_WORLD = '''# Made with `rlplay edit`. Paint cells with . # S G H C; see README.md, "Scenes".
-title = "New world"
-description = "A small room: walk from S to G. Every step costs 1."
-seed = 0
-max_steps = 100
-
-[env]
-kind = "grid"
-step_reward = -1.0
-map = """
-S......
-.......
-.......
-......G
-"""
-
-[agent]
-algo = "q-learning"
-alpha = 0.5
-gamma = 0.95
-epsilon = 0.1
-
-[train]
-episodes = 200
-'''
-
 
 def base_cell(kind: str) -> CellType:
     """What a cell of ``kind`` is when its legend entry says nothing more."""
@@ -113,14 +85,8 @@ class SceneDraft:
     @classmethod
     def open(cls, ref: str | None) -> "SceneDraft":
         """A bundled scene, a scene file, a new ``.toml`` file (a new world saved there), or None: a new world."""
-        if ref is None:
-            return cls(NEW_WORLD, name="new-world")
-        if ref.endswith(".toml") and not Path(ref).exists():
-            return cls(NEW_WORLD, name=Path(ref).stem, path=Path(ref))
-        path = resolve(ref)
-        text = read_text(path)
-        bundled = is_bundled(path)
-        return cls(text, name=path.stem, path=None if bundled else path, bundled=bundled)
+        text, name, path, bundled = opening(ref)
+        return cls(text, name=name, path=path, bundled=bundled)
 
     @classmethod
     def of_scene(cls, scene: Scene) -> "SceneDraft":
@@ -420,38 +386,6 @@ class SceneDraft:
         self.path, self.name, self.bundled = target, target.stem, False
         self._sync()  # messages now name the new file
         return target
-
-
-def save_target(typed: str, *, editing: Path | None = None) -> Path:
-    """The file a typed save path means, or RlplayError saying why not.
-
-    Adds ``.toml``; refuses a bundled scene (offering a free name), a missing folder, and any
-    existing file but the one being edited. Every path the editor writes goes through here.
-    """
-    text = typed.strip()
-    if not text:
-        raise RlplayError("save: expected a file name")
-    text = typed_path(text)  # served: inside --root or refused (PathRefused)
-    path = Path(text)
-    if path.suffix != ".toml":
-        path = path.with_name(path.name + ".toml")
-    if is_bundled(path):
-        raise RlplayError(f"{text}: a bundled scene is never overwritten; save as {free_path(Path(path.name))} instead")
-    if not path.parent.is_dir():
-        raise RlplayError(f"{text}: no such folder {str(path.parent)!r}")
-    if path.exists() and (editing is None or path.resolve() != editing.resolve()):
-        raise RlplayError(f"{text}: the file exists; save as {free_path(path)} or delete it first")
-    return path
-
-
-def free_path(path: Path) -> Path:
-    """``path``, or ``name-2.toml``, ``name-3.toml``, ... : the first that does not exist."""
-    n = 2
-    candidate = path
-    while candidate.exists() or is_bundled(candidate):
-        candidate = path.with_name(f"{path.stem}-{n}{path.suffix}")
-        n += 1
-    return candidate
 
 
 def _rows(raw: Any) -> list[str]:
