@@ -11,7 +11,8 @@ from proc_support import alive, workers
 from rlplay.core.errors import RlplayError
 from rlplay.core.sweep.grid import SweepSpec, parse_seeds, run_id
 from rlplay.core.sweep.local import LocalBackend
-from rlplay.core.sweep.runner import failed, run_sweep
+from rlplay.core.sweep.jobs import failed
+from rlplay.core.sweep.runner import run_sweep
 from rlplay.core.sweep.store import SweepDir
 
 

@@ -19,7 +19,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from rlplay.core.run.training import RunSpec
-from rlplay.core.sweep.runner import Outcome, failed, run_one
+from rlplay.core.sweep.jobs import Outcome, failed, run_one
 
 _stop_event: Any = None  # in a worker: the parent's "stop now" event
 

@@ -1,4 +1,4 @@
-"""The Ray backend: the same :func:`~rlplay.core.sweep.runner.run_one` as Ray tasks, one CPU each.
+"""The Ray backend: the same :func:`~rlplay.core.sweep.jobs.run_one` as Ray tasks, one CPU each.
 
 ``ray.init(address=...)`` joins an existing cluster; with no address a local Ray starts with
 ``workers`` CPUs and stops at the end. What a task is sent is the RunSpec (the scene's TOML
@@ -16,7 +16,7 @@ from typing import Any
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.run.training import RunSpec
-from rlplay.core.sweep.runner import Outcome, failed, run_one
+from rlplay.core.sweep.jobs import Outcome, failed, run_one
 
 INSTALL_HINT = "pip install 'rlplay[ray]'"
 
