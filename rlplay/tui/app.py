@@ -21,6 +21,7 @@ from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.run.session import Session
+from rlplay.core.world.fit import fits
 from rlplay.core.world.scenes import Scene, bundled_names, load_scene
 from rlplay.tui.engine import Engine, Job
 from rlplay.tui.keys import CommandScreen
@@ -29,7 +30,8 @@ from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, Scene
 from rlplay.tui.screens.main import MainScreen
 
 if TYPE_CHECKING:
-    from rlplay.core.race.runner import Contestant, Race
+    from rlplay.core.race.contestants import Contestant
+    from rlplay.core.race.runner import Race
     from rlplay.core.world.editing import SceneDraft
 
 SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
@@ -261,7 +263,7 @@ class RlplayApp(App):
         self.push_screen(RaceScreen(self.race))
 
     def race_against(self, algo: str, settings: str, seeds: str) -> None:
-        from rlplay.core.race.runner import against
+        from rlplay.core.race.contestants import against
 
         try:
             contestants = against(self.session, algo, settings, seeds)
@@ -279,7 +281,7 @@ class RlplayApp(App):
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
         if scene.source not in self._fits:
-            self._fits[scene.source] = [a for a in agents.ALGORITHMS if agents.fits(a, scene)]
+            self._fits[scene.source] = [a for a in agents.ALGORITHMS if fits(a, scene)]
         return self._fits[scene.source]
 
     # --- dialogs ---------------------------------------------------------------------------

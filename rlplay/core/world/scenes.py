@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
-from rlplay.core.errors import HyperparameterError, SceneError
+from rlplay.core.errors import SceneError
 from rlplay.core.paths import refuse_module_id
 
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
@@ -102,6 +102,24 @@ class Scene:
         return isinstance(self.env, GridSpec)
 
 
+@dataclass(frozen=True)
+class SceneText:
+    """A scene as it travels (to a worker process, a Ray task): its TOML text, not its path."""
+
+    text: str
+    name: str
+    source: str  # the file it came from, for messages
+
+    @classmethod
+    def of(cls, ref: str | Scene) -> "SceneText":
+        """A bundled scene's name or a scene file (loaded, so checked), or a scene already loaded."""
+        scene = load_scene(ref) if isinstance(ref, str) else ref
+        return cls(text=scene.text, name=scene.name, source=scene.source)
+
+    def parse(self) -> Scene:
+        return parse_scene(self.text, source=self.source, name=self.name)
+
+
 def scenes_dir() -> Path:
     """Where the bundled scenes are: the package data of ``rlplay.scenes``."""
     return Path(str(resources.files("rlplay.scenes")))
@@ -182,30 +200,11 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
+    # Here, not at the top: importing this module must not import the agents (and numpy with them).
+    from rlplay.core.world.fit import check_algo
+
     check_algo(scene, algo, agent_table)
     return scene
-
-
-def check_algo(scene: Scene, algo: str, params: Mapping[str, Any], field_prefix: str = "agent.") -> None:
-    """Raise SceneError unless ``algo`` exists, fits the scene's world, and ``params`` are valid for it."""
-    from rlplay.core import agents
-
-    if algo not in agents.ALGORITHMS:
-        raise SceneError(scene.source, "agent.algo", f"unknown algorithm {algo!r}; expected one of " + ", ".join(agents.ALGORITHMS))
-    problem = agents.fit_problem(algo, scene)
-    if problem:
-        raise SceneError(scene.source, "agent.algo", problem)
-    from rlplay.core.params import specs
-
-    known = specs(agents.agent_class(algo).Config)
-    for key, value in params.items():
-        spec = known.get(key)
-        if spec is not None and isinstance(value, str) and spec.type is not str and not spec.choices:
-            raise SceneError(scene.source, field_prefix + key, f"expected {spec.describe()}, got {value!r}")
-    try:
-        agents.make_config(algo, dict(params), prefix=field_prefix)
-    except HyperparameterError as exc:
-        raise SceneError(scene.source, exc.name, exc.message) from None
 
 
 def _grid(r: "_Reader", t: dict) -> GridSpec:

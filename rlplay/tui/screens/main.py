@@ -42,7 +42,7 @@ from rlplay.tui.widgets.returns_slot import ReturnsSlot
 from rlplay.tui.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
-    from rlplay.core.run.session import Snapshot
+    from rlplay.core.run.snapshot import Snapshot
 
 PLOT_PERIOD = 0.5  # seconds between plot redraws while training: plotext is the dearest panel
 _key = priority_key  # each of this screen's keys works while a field has focus
