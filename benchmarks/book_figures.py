@@ -6,7 +6,7 @@
     greedy policy walks the shortest path (44 steps); medians, spread, and their ratio.
   * Blackjack (Figure 5.2): Monte Carlo with exploring starts after --blackjack-episodes; how
     many of the 200 decision states its greedy policy gets right against the exact optimum
-    (dynamic programming, tests/blackjack_dp.py) and its exact expected return against the optimum's.
+    (dynamic programming, tests/support/blackjack_dp.py) and its exact expected return against the optimum's.
 
     python benchmarks/book_figures.py [--seeds 30] [--only dyna,lambda,blackjack] [--blackjack-episodes 200000]
 """
@@ -26,7 +26,7 @@ from rlplay.core.envs import make_env
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import load_scene
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "support"))
 import blackjack_dp  # noqa: E402
 
 SHORTEST_MAZE = 44
