@@ -26,6 +26,7 @@ class ParamSpec:
     choices: tuple[str, ...] | None = None
     live: bool = True  # False: fixed for a run (network sizes, buffer size, ...)
     optional: bool = False  # True: None is allowed
+    bug: bool = False  # True: a known defect to switch on and watch (off by default; the panel warns)
 
     def describe(self) -> str:
         if self.choices:
@@ -143,6 +144,18 @@ def with_value(config: Any, name: str, value: Any, *, running: bool = False) -> 
 
 def as_dict(config: Any) -> dict[str, Any]:
     return dataclasses.asdict(config)
+
+
+def recorded(config: Any) -> dict[str, Any]:
+    """The settings a run's record states: all of them, less defects (``bug``) that are off, so a
+    record made before a defect could be switched on stays the same, byte for byte."""
+    values = as_dict(config)
+    return {k: v for k, v in values.items() if not (specs(type(config))[k].bug and not v)}
+
+
+def active_bugs(config: Any) -> list[str]:
+    """The names of the defects switched on in ``config``."""
+    return [name for name, spec in specs(type(config)).items() if spec.bug and getattr(config, name)]
 
 
 def parse_assignment(item: str, *, where: str, example: str) -> tuple[str, str]:

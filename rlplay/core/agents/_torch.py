@@ -130,10 +130,16 @@ def log_probs_and_entropy(logits: torch.Tensor, actions: torch.Tensor) -> tuple[
     return logp, entropy
 
 
-def descend(optimiser: torch.optim.Optimizer, loss: torch.Tensor, params: list[nn.Parameter], max_grad_norm: float) -> None:
-    """One gradient step on ``loss``, its gradient norm clipped when ``max_grad_norm`` > 0."""
+def descend(optimiser: torch.optim.Optimizer, loss: torch.Tensor, params: list[nn.Parameter], max_grad_norm: float,
+            measure: bool = True) -> float | None:
+    """One gradient step on ``loss``, its gradient norm clipped when ``max_grad_norm`` > 0; the norm
+    before clipping (clipping computes it anyway; without, only when ``measure``)."""
     optimiser.zero_grad(set_to_none=True)
     loss.backward()
+    norm = None
     if max_grad_norm > 0:
-        nn.utils.clip_grad_norm_(params, max_grad_norm)
+        norm = nn.utils.clip_grad_norm_(params, max_grad_norm)
+    elif measure:
+        norm = nn.utils.get_total_norm([p.grad for p in params if p.grad is not None])
     optimiser.step()
+    return None if norm is None else float(norm)

@@ -83,8 +83,11 @@ class ActorCritic(PolicyAgent):
         returns = adv + values.detach()
         if cfg.normalize_advantage and len(adv) > 1:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), torch.as_tensor(actions, dtype=torch.int64))
-        return self.descend(-(logp * adv).mean(), torch.nn.functional.mse_loss(values, returns), entropy)
+        a = torch.as_tensor(actions, dtype=torch.int64)
+        logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), a)
+        loss = self.descend(-(logp * adv).mean(), torch.nn.functional.mse_loss(values, returns), entropy)
+        self.trace_update(advantages, values.detach().numpy(), returns.numpy(), approx_kl=self.approx_kl(x, a, logp.detach()))
+        return loss
 
 
 def gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray, terminated: np.ndarray,

@@ -47,6 +47,8 @@ class Update(NamedTuple):
     next_action: int | None = None  # SARSA's a'
     loss: float | None = None
     note: str = ""
+    # What a defect switched on changed in this step (see params ``bug``), shown in the warning colour.
+    bug_note: str = ""
 
 
 @dataclass(frozen=True)
@@ -140,6 +142,11 @@ class Agent(ABC):
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
         """What a UI shows, for the current observation ``obs``. ``states``: only these states'
         rows need to be right (a UI showing part of a big world); others may be NaN."""
+
+    def internals(self) -> Any:
+        """How training looks from inside (a :class:`rlplay.core.agents.internals.Internals`); None
+        for agents without networks. Called when a snapshot is made, where the training runs."""
+        return None
 
     # --- save and load ---------------------------------------------------------------------
     @abstractmethod

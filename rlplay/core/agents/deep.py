@@ -12,6 +12,7 @@ from typing import Any, ClassVar, Mapping, Sequence
 import numpy as np
 
 from rlplay.core.agents.base import Agent, AgentView, World
+from rlplay.core.agents.internals import Internals, Trace
 from rlplay.core.errors import HyperparameterError
 from rlplay.core.params import hp
 
@@ -120,6 +121,10 @@ class DeepAgent(Agent):
         self.load_extra_state(state)
 
 
+POLICY_SERIES = ("entropy", "approx_kl", "clip_fraction", "explained_variance", "adv_mean", "adv_std",
+                 "grad_norm", "loss", "lr")
+
+
 class PolicyAgent(DeepAgent):
     """A softmax policy network ``policy`` (REINFORCE, actor-critic): sample to act, argmax to be greedy.
 
@@ -142,6 +147,8 @@ class PolicyAgent(DeepAgent):
         self.params = [p for net in self.networks.values() for p in net.parameters()]
         self.optimiser = _torch.adam(self.params, cfg.lr)
         self.last_stats: dict[str, Any] = {}
+        self.trace = Trace(POLICY_SERIES)
+        self.grad_norms: list[float] = []  # this update's gradient steps (PPO has many)
 
     def descend(self, policy_loss: Any, value_loss: Any, entropy: Any, **stats: Any) -> float:
         """One gradient step on policy loss + value_coef · value loss − entropy_coef · entropy; the loss."""
@@ -149,12 +156,43 @@ class PolicyAgent(DeepAgent):
 
         cfg = self.config
         loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
-        _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
+        norm = _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
+        self.grad_norms.append(norm)
         value = float(loss.item())
         self.check_finite(value)
         self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
                            "entropy": float(entropy.mean().item()), **stats}
         return value
+
+    def trace_update(self, advantages: np.ndarray, values: np.ndarray | None, returns: np.ndarray, **more: float | None) -> None:
+        """One point per update in the internals' series, from the update's raw advantages, the
+        critic's values before it and the returns it was fitted to (None: no critic)."""
+        from rlplay.core.agents.internals import explained_variance
+
+        norms, self.grad_norms = self.grad_norms, []
+        s = self.last_stats
+        self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=float(np.mean(norms)) if norms else None,
+                       adv_mean=float(np.mean(advantages)), adv_std=float(np.std(advantages)),
+                       explained_variance=None if values is None else explained_variance(values, returns),
+                       lr=self.config.lr, **more)
+
+    def approx_kl(self, x: Any, actions: Any, old_logp: Any) -> float:
+        """How far an update moved the policy on its data: KL(π_old ‖ π) ≈ mean[(ρ − 1) − log ρ]."""
+        import torch
+
+        from rlplay.core.agents import _torch
+
+        with torch.no_grad():
+            log_ratio = _torch.log_probs_and_entropy(self.networks["policy"](x), actions)[0] - old_logp
+            return float(((log_ratio.exp() - 1.0) - log_ratio).mean())
+
+    def internals(self) -> Internals:
+        s = self.last_stats
+        facts = [("updates", f"{self.trace.updates:,}"), ("lr", f"{self.config.lr:.3g}")]
+        if s:
+            facts.append(("policy loss", f"{s['policy_loss']:.4g}"))
+            facts.append(("value loss", f"{s['value_loss']:.4g}"))
+        return Internals(self.algo, self.trace.updates, self.trace.frozen(), facts=tuple(facts))
 
     def state_value(self, obs: Any) -> float | None:
         """V(obs) from the baseline or critic, if the agent has one."""

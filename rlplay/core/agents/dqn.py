@@ -9,6 +9,10 @@ The tutorial this project grew from had three defects that stopped it learning C
   not every 100 episodes;
 - ε follows its own schedule (linear over ``exploration_steps`` env steps, or ×``epsilon_decay``
   per episode), not one decay per gradient step. Setting ε by hand ends the linear fall.
+
+Those three defects, and two classics (no target network, a replay memory of one), are settings
+named ``bug_*``, off by default, so their effect can be switched on and watched; the step
+inspector says what one changed in the step's target.
 """
 
 from __future__ import annotations
@@ -20,7 +24,11 @@ import numpy as np
 
 from rlplay.core.agents.base import AgentView, Transition, Update, World
 from rlplay.core.agents.deep import DeepAgent, DeepConfig, require
-from rlplay.core.params import hp
+from rlplay.core.agents.internals import ActionValues, Internals, Trace
+from rlplay.core.params import active_bugs, hp
+
+TUTORIAL_SYNC_EPISODES = 100  # the tutorial synced its target network every 100 episodes
+Q_SAMPLE = 512  # stored states the internals panel's Q(s, ·) statistics are taken over
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,11 @@ class DQNConfig(DeepConfig):
     double_dqn: bool = hp(False, "Double DQN: the Q-network picks a', the target network values it.")
     loss: str = hp("huber", "Loss on the TD error.", choices=("huber", "mse"))
     max_grad_norm: float = hp(10.0, "Clip the gradient's norm to this (0: no clipping).", low=0.0)
+    bug_truncation_ends: bool = hp(False, "Tutorial bug: a time-limit cut counts as a real end, so the target drops V(s′).", bug=True)
+    bug_target_every_100_episodes: bool = hp(False, "Tutorial bug: the target network syncs every 100 episodes, not every target_update steps.", bug=True)
+    bug_epsilon_per_gradient_step: bool = hp(False, "Tutorial bug: ε decays once per gradient step (a linear fall counts gradient steps).", bug=True)
+    bug_no_target_network: bool = hp(False, "Classic bug: no target network; the Q-network bootstraps from itself.", bug=True)
+    bug_replay_of_one: bool = hp(False, "Classic bug: a replay memory of one; each gradient step learns from the latest transition alone.", bug=True)
 
     def check(self) -> None:
         require(self.batch_size <= self.buffer_size, "batch_size",
@@ -61,6 +74,7 @@ class ReplayMemory:
         self.terminated = np.zeros(capacity, dtype=np.float32)
         self.size = 0
         self._at = 0
+        self.last_ages: np.ndarray | None = None  # env steps since each transition of the last batch was stored
 
     def add(self, obs: Any, action: int, reward: float, next_obs: Any, terminated: bool) -> None:
         i = self._at
@@ -70,7 +84,14 @@ class ReplayMemory:
         self.size = min(self.size + 1, self.capacity)
 
     def sample(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
-        idx = rng.integers(0, self.size, size=n)
+        return self._rows(rng.integers(0, self.size, size=n))
+
+    def latest(self) -> tuple[np.ndarray, ...]:
+        """A batch of the newest transition alone (a replay memory of one)."""
+        return self._rows(np.array([(self._at - 1) % self.capacity]))
+
+    def _rows(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
+        self.last_ages = (self._at - 1 - idx) % self.capacity
         return self.obs[idx], self.actions[idx], self.rewards[idx], self.next_obs[idx], self.terminated[idx]
 
 
@@ -98,23 +119,36 @@ class DQN(DeepAgent):
         self.linear = cfg.exploration_steps > 0  # a hand-set ε ends the linear fall
         self._epsilon = cfg.epsilon
         self.last_loss: float | None = None
+        self._gradient_steps_done = 0  # counted only while ε decays per gradient step (the tutorial's bug)
+        self.episodes = 0  # finished, for the tutorial's sync every 100 episodes
+        self.synced_at = 0  # env step of the last target sync
+        self.trace = Trace(("loss", "grad_norm", "td_abs", "q_mean", "age", "epsilon"))
+        self._round: list[tuple[float, float | None, float, float, float]] = []  # this round's gradient steps
 
     # --- exploration -----------------------------------------------------------------------
     @property
     def epsilon(self) -> float:
         return self._epsilon
 
-    def _scheduled_epsilon(self) -> float:
+    def _scheduled_epsilon(self, steps: int) -> float:
         cfg = self.config
         if not self.linear:
             return self._epsilon
-        frac = min(1.0, self.steps / cfg.exploration_steps)
+        frac = min(1.0, steps / cfg.exploration_steps)
         return max(cfg.epsilon_min, self.epsilon_start + frac * (cfg.epsilon_min - self.epsilon_start))
 
-    def end_episode(self) -> Update | None:
+    def _decay_epsilon(self) -> None:
         cfg = self.config
         if not self.linear and cfg.epsilon_decay != 1.0:
             self._epsilon = max(cfg.epsilon_min, self._epsilon * cfg.epsilon_decay)
+
+    def end_episode(self) -> Update | None:
+        cfg = self.config
+        self.episodes += 1
+        if not cfg.bug_epsilon_per_gradient_step:
+            self._decay_epsilon()
+        if cfg.bug_target_every_100_episodes and self.episodes % TUTORIAL_SYNC_EPISODES == 0:
+            self._update_target()
         return None
 
     def config_changed(self, name: str) -> None:
@@ -142,23 +176,27 @@ class DQN(DeepAgent):
         self.steps += 1
         raw_obs, raw_next = self.codec.raw(t.obs), self.codec.raw(t.next_obs)
         # Only a real end zeroes the bootstrap; a time-limit cut (truncated) keeps V(s').
-        self.memory.add(raw_obs, t.action, t.reward, raw_next, t.terminated)
-        self._epsilon = self._scheduled_epsilon()
-        if self.steps % cfg.target_update == 0:
+        ends = t.terminated or (cfg.bug_truncation_ends and t.truncated)
+        self.memory.add(raw_obs, t.action, t.reward, raw_next, ends)
+        if not cfg.bug_epsilon_per_gradient_step:
+            self._epsilon = self._scheduled_epsilon(self.steps)
+        if self.steps % cfg.target_update == 0 and not cfg.bug_target_every_100_episodes:
             self._update_target()
         if self.steps <= cfg.learning_starts or self.steps % cfg.train_freq != 0:
             waiting = cfg.learning_starts - self.steps
             note = f"stored in replay; learning starts in {waiting} steps" if waiting >= 0 else "stored in replay, no update this step"
-            return Update("stored", note=note)
+            return Update("stored", note=note, bug_note=self._truncation_note(t) if t.truncated and cfg.bug_truncation_ends else "")
         q_before = float(self.forward("q", t.obs)[t.action])
         losses = [self._gradient_step() for _ in range(cfg.gradient_steps)]
         loss = float(np.mean(losses))
         self.check_finite(loss)
         self.last_loss = loss
-        target = t.reward + (0.0 if t.terminated else cfg.gamma * self._next_value(t.next_obs))
+        self._trace_round()
+        target = t.reward + (0.0 if ends else cfg.gamma * self._next_value(t.next_obs))
+        batch = "the latest transition alone" if cfg.bug_replay_of_one else f"batches of {cfg.batch_size}"
         return Update("batch", td_target=target, td_error=target - q_before, q_before=q_before,
-                      q_after=float(self.forward("q", t.obs)[t.action]), loss=loss,
-                      note=f"{cfg.gradient_steps} gradient step(s) on batches of {cfg.batch_size} from {self.memory.size} stored")
+                      q_after=float(self.forward("q", t.obs)[t.action]), loss=loss, bug_note=self._bug_note(t),
+                      note=f"{cfg.gradient_steps} gradient step(s) on {batch} from {self.memory.size} stored")
 
     def _gradient_step(self) -> float:
         import torch
@@ -166,10 +204,11 @@ class DQN(DeepAgent):
         from rlplay.core.agents import _torch
 
         cfg = self.config
-        obs, actions, rewards, next_obs, terminated = self.memory.sample(self.rng, cfg.batch_size)
+        batch = self.memory.latest() if cfg.bug_replay_of_one else self.memory.sample(self.rng, cfg.batch_size)
+        obs, actions, rewards, next_obs, terminated = batch
         x, x2 = self.codec.batch(obs), self.codec.batch(next_obs)
         with torch.no_grad():
-            next_q = self.target_net(x2)
+            next_q = (self.q_net if cfg.bug_no_target_network else self.target_net)(x2)
             if cfg.double_dqn:
                 best = self.q_net(x2).argmax(dim=1, keepdim=True)
                 next_v = next_q.gather(1, best).squeeze(1)
@@ -179,19 +218,66 @@ class DQN(DeepAgent):
         q = self.q_net(x).gather(1, torch.from_numpy(actions).unsqueeze(1)).squeeze(1)
         loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
         loss = loss_fn(q, y)
-        _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm)
-        return float(loss.item())
+        # Gradient norms cost a pass of their own without clipping: then every 8th step is measured.
+        norm = _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm, measure=self.trace.updates % 8 == 0)
+        if cfg.bug_epsilon_per_gradient_step:
+            self._gradient_steps_done += 1
+            self._decay_epsilon()
+            self._epsilon = self._scheduled_epsilon(self._gradient_steps_done)
+        td = (q - y).detach().numpy()
+        self._round.append((float(loss.item()), norm, td, float(q.mean()), float(self.memory.last_ages.mean())))
+        return self._round[-1][0]
 
-    def _next_value(self, next_obs: Any) -> float:
-        """The bootstrap value of s' exactly as the batch update computes it."""
-        next_q = self.forward("target", next_obs)
+    def _trace_round(self) -> None:
+        """One point per training round in the internals' series: the means over its gradient steps."""
+        rows, self._round = self._round, []
+        norms = [r[1] for r in rows if r[1] is not None]
+        self.trace.td_errors.append(np.concatenate([r[2] for r in rows]))
+        self.trace.add(loss=np.mean([r[0] for r in rows]), grad_norm=np.mean(norms) if norms else None,
+                       td_abs=np.mean([np.abs(r[2]).mean() for r in rows]), q_mean=np.mean([r[3] for r in rows]),
+                       age=np.mean([r[4] for r in rows]), epsilon=self._epsilon)
+
+    def _next_value(self, next_obs: Any, *, bugs: bool = True) -> float:
+        """The bootstrap value of s' exactly as the batch update computes it (``bugs`` off: as it would without them)."""
+        source = "q" if bugs and self.config.bug_no_target_network else "target"
+        next_q = self.forward(source, next_obs)
         if self.config.double_dqn:
             return float(next_q[int(np.argmax(self.forward("q", next_obs)))])
         return float(next_q.max())
 
+    def _truncation_note(self, t: Transition) -> str:
+        value = self._next_value(t.next_obs)
+        return f"truncated: bootstraps from V(s′) = {value:.4g} — with the bug, 0"
+
+    def _bug_note(self, t: Transition) -> str:
+        """What the defects switched on changed in this step's target, one line each."""
+        cfg = self.config
+        lines = []
+        if cfg.bug_truncation_ends and t.truncated:
+            lines.append(self._truncation_note(t))
+        if cfg.bug_no_target_network and not t.terminated:
+            lines.append(f"V(s′) = {self._next_value(t.next_obs):.4g} from the Q-network itself"
+                         f" — the target network says {self._next_value(t.next_obs, bugs=False):.4g}")
+        if cfg.bug_target_every_100_episodes:
+            lines.append(f"target network {self.steps - self.synced_at:,} steps old"
+                         f" — synced every {cfg.target_update:,} steps it would be at most that")
+        if cfg.bug_epsilon_per_gradient_step:
+            lines.append(f"ε {self._epsilon:.3g} after {self._gradient_steps_done:,} gradient steps"
+                         f" — on its own schedule {self._epsilon_without_bug():.3g}")
+        if cfg.bug_replay_of_one:
+            lines.append(f"learned from this transition alone — a batch would be {cfg.batch_size} of {self.memory.size:,} stored")
+        return "\n".join(lines)
+
+    def _epsilon_without_bug(self) -> float:
+        cfg = self.config
+        if self.linear:
+            return self._scheduled_epsilon(self.steps)
+        return max(cfg.epsilon_min, self.epsilon_start * cfg.epsilon_decay ** self.episodes)
+
     def _update_target(self) -> None:
         import torch
 
+        self.synced_at = self.steps
         tau = self.config.tau
         with torch.no_grad():
             if tau >= 1.0:
@@ -211,6 +297,34 @@ class DQN(DeepAgent):
             q_table=table, values=None if table is None else table.max(axis=1),
             greedy=None if table is None else table.argmax(axis=1), stats=stats,
         )
+
+    def internals(self) -> Internals:
+        cfg = self.config
+        memory, trace = self.memory, self.trace
+        if cfg.bug_target_every_100_episodes:
+            left = TUTORIAL_SYNC_EPISODES - self.episodes % TUTORIAL_SYNC_EPISODES
+            sync = f"in {left} episode{'s' * (left != 1)}"
+        else:
+            sync = f"in {cfg.target_update - self.steps % cfg.target_update:,} steps"
+        facts = (("ε", f"{self._epsilon:.3f}"), ("replay", f"{memory.size:,} / {memory.capacity:,}"),
+                 ("target sync", "never (no target network)" if cfg.bug_no_target_network else sync),
+                 ("gradient steps", f"{trace.updates * cfg.gradient_steps:,}"))
+        td = trace.td_histogram()
+        return Internals(self.algo, trace.updates, trace.frozen(), () if td is None else (td,), facts,
+                         self._q_over_replay(), tuple(active_bugs(cfg)))
+
+    def _q_over_replay(self) -> ActionValues | None:
+        """Q(s, ·) over up to Q_SAMPLE stored states, evenly spread (no random draw: the run's RNG is its own)."""
+        import torch
+
+        size = self.memory.size
+        if size == 0:
+            return None
+        idx = np.unique(np.linspace(0, size - 1, min(size, Q_SAMPLE)).astype(np.int64))
+        with torch.no_grad():
+            q = self.q_net(self.codec.batch(self.memory.obs[idx])).numpy()
+        names = self.world.action_names
+        return ActionValues(tuple(names), tuple(map(float, q.mean(axis=0))), tuple(map(float, q.std(axis=0))), len(idx))
 
     # --- save and load ---------------------------------------------------------------------
     def extra_state(self) -> dict[str, Any]:

@@ -110,10 +110,7 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
                 with torch.no_grad():
                     clipped += float(((ratio - 1.0).abs() > cfg.clip_range).float().sum())
                 gradient_steps += 1
-        with torch.no_grad():
-            # How far the whole update moved the policy on this rollout: KL(π_old ‖ π) ≈ mean[(ρ − 1) − log ρ].
-            log_ratio = _torch.log_probs_and_entropy(policy(x), a)[0] - old_logp
-            approx_kl = float(((log_ratio.exp() - 1.0) - log_ratio).mean())
+        approx_kl = self.approx_kl(x, a, old_logp)  # how far the whole update moved the policy on this rollout
         self.updates += 1
         mean = sums / gradient_steps
         self.minibatches, self.minibatch_rows = -(-n // size), size
@@ -121,6 +118,8 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
         self.last_stats = {"loss": float(mean[0]), "policy_loss": float(mean[1]), "value_loss": float(mean[2]),
                            "entropy": float(mean[3]), "approx_kl": approx_kl, "clip_fraction": clipped / (cfg.n_epochs * n),
                            "updates": self.updates}
+        self.trace_update(advantages, values, advantages + values, approx_kl=approx_kl,
+                          clip_fraction=self.last_stats["clip_fraction"])
         return float(mean[0])
 
     def extra_state(self) -> dict[str, Any]:

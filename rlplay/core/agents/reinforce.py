@@ -78,13 +78,17 @@ class Reinforce(PolicyAgent):
         logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), actions)
         advantage = returns
         value_loss = torch.zeros(())
+        values = None
         if cfg.baseline:
             values = self.networks["baseline"](x).squeeze(1)
             value_loss = torch.nn.functional.mse_loss(values, returns)
             advantage = returns - values.detach()
+        raw_advantage = advantage.numpy()
         if cfg.normalize_returns and len(advantage) > 1:
             advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8)
         loss = self.descend(-(logp * advantage).mean(), value_loss, entropy, samples=len(self.returns))
+        self.trace_update(raw_advantage, None if values is None else values.detach().numpy(), returns.numpy(),
+                          approx_kl=self.approx_kl(x, actions, logp.detach()))
         self.obs, self.actions, self.returns, self.episodes_held = [], [], [], 0
         return loss
 

@@ -21,7 +21,7 @@ from rlplay.core.agents.base import Agent, Transition, World
 from rlplay.core.envs import make_env, step_limit
 from rlplay.core.errors import AgentFileError, RlplayError
 from rlplay.core.optimum import Optimum, Report, Reporter, for_env
-from rlplay.core.params import specs, with_value
+from rlplay.core.params import recorded, specs, with_value
 from rlplay.core.run.agent_file import read_agent_file, write_agent_file
 from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed, eval_plan
 from rlplay.core.run.greedy import EVAL_CAP, play_greedy
@@ -220,7 +220,7 @@ class Session:
             self.stats.markers.append((self.stats.episodes, f"{name}={value:g}" if isinstance(value, float) else f"{name}={value}"))
 
     def hyperparameters(self) -> dict[str, Any]:
-        return self.agent.hyperparameters()
+        return recorded(self.agent.config)
 
     # --- evaluation ------------------------------------------------------------------------
     def evaluate(self, episodes: int = 10, seed: int | None = None, *, stream: int = FINAL, first: int = 0) -> list[float]:
