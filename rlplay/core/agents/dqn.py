@@ -225,7 +225,7 @@ class DQN(DeepAgent):
             self._decay_epsilon()
             self._epsilon = self._scheduled_epsilon(self._gradient_steps_done)
         td = (q - y).detach().numpy()
-        self._round.append((float(loss.item()), norm, td, float(q.mean()), float(self.memory.last_ages.mean())))
+        self._round.append((float(loss.item()), norm, td, float(q.detach().mean()), float(self.memory.last_ages.mean())))
         return self._round[-1][0]
 
     def _trace_round(self) -> None:
@@ -260,7 +260,7 @@ class DQN(DeepAgent):
                          f" — the target network says {self._next_value(t.next_obs, bugs=False):.4g}")
         if cfg.bug_target_every_100_episodes:
             lines.append(f"target network {self.steps - self.synced_at:,} steps old"
-                         f" — synced every {cfg.target_update:,} steps it would be at most that")
+                         f" — synced every {cfg.target_update:,} steps, at most {cfg.target_update - 1:,}")
         if cfg.bug_epsilon_per_gradient_step:
             lines.append(f"ε {self._epsilon:.3g} after {self._gradient_steps_done:,} gradient steps"
                          f" — on its own schedule {self._epsilon_without_bug():.3g}")
