@@ -71,7 +71,7 @@ def test_target_every_100_episodes_ignores_target_update_steps():
         t = transition(rng)
         fixed.learn(t), buggy.learn(t)
     assert fixed.synced_at == 20 and buggy.synced_at == 0
-    assert "target network 26 steps old — synced every 10 steps, at most 9" == buggy.learn(transition(rng)).bug_note
+    assert "target 26 steps old — without the bug ≤ 9" == buggy.learn(transition(rng)).bug_note
     for _ in range(99):
         buggy.end_episode()
     assert buggy.synced_at == 0
@@ -91,7 +91,7 @@ def test_epsilon_per_gradient_step_decays_at_every_gradient_step_not_episode():
     assert fixed.epsilon == 1.0 and buggy.epsilon == pytest.approx(0.9 ** 12)
     fixed.end_episode(), buggy.end_episode()
     assert fixed.epsilon == pytest.approx(0.9) and buggy.epsilon == pytest.approx(0.9 ** 12)
-    assert "on its own schedule 0.9" in buggy.learn(transition(rng)).bug_note
+    assert "— without the bug 0.9" in buggy.learn(transition(rng)).bug_note
 
 
 def test_no_target_network_bootstraps_from_the_q_network():
@@ -107,7 +107,7 @@ def test_no_target_network_bootstraps_from_the_q_network():
         a.learn(t), b.learn(t)
     assert all(bool((p == q).all()) for p, q in zip(a.q_net.parameters(), b.q_net.parameters()))
     note = a.learn(transition(rng)).bug_note
-    assert "from the Q-network itself — the target network says" in note
+    assert "from the Q-network itself — without the bug" in note
 
 
 def test_replay_of_one_learns_from_the_latest_transition_alone():

@@ -14,8 +14,15 @@ from rlplay.core.world.scenes import load_scene
 
 def test_histogram_counts_every_finite_value_once():
     values = np.array([0.0, 0.5, 1.0, 1.0, np.nan, 3.0])
-    h = Histogram.of("x", values, bins=3)
+    h = Histogram.of("x", values, bins=3, tail=0.0)
     assert h.counts == (2, 2, 1) and h.n == 5 and (h.low, h.high) == (0.0, 3.0)
+
+
+def test_histogram_puts_the_far_tails_in_its_end_bins():
+    values = np.concatenate([np.linspace(-1.0, 1.0, 98), [-50.0, 80.0]])
+    h = Histogram.of("x", values, bins=4)
+    assert -1.0 <= h.low < -0.9 and 0.9 < h.high <= 1.0 and sum(h.counts) == 100
+    assert h.counts[0] == h.counts[-1] >= 2  # the outliers counted at the ends, the middle evenly spread
 
 
 def test_explained_variance_is_one_for_a_perfect_critic_and_zero_for_a_constant():
@@ -52,12 +59,12 @@ def test_policy_agents_report_entropy_kl_and_explained_variance(scene):
     session.run(steps=1200)
     inside = session.snapshot.internals
     assert inside.updates > 0 and inside.algo == session.algo
-    for name in ("entropy", "approx_kl", "adv_std", "grad_norm", "lr", "explained_variance"):
+    for name in ("entropy", "approx_kl", "adv_std", "grad_norm", "explained_variance"):
         series = inside.get(name)
         assert series is not None and series.values, name
     assert 0 < inside.get("entropy").last <= np.log(2) + 1e-6
     assert inside.get("approx_kl").last >= 0
-    assert inside.get("lr").last == session.agent.config.lr
+    assert dict(inside.facts)["lr"] == f"{session.agent.config.lr:.3g}"
     assert bool(inside.get("clip_fraction").values) == (scene == "cartpole-ppo")
     pickle.loads(pickle.dumps(inside))
 

@@ -122,7 +122,7 @@ class DeepAgent(Agent):
 
 
 POLICY_SERIES = ("entropy", "approx_kl", "clip_fraction", "explained_variance", "adv_mean", "adv_std",
-                 "grad_norm", "loss", "lr")
+                 "grad_norm", "loss")
 
 
 class PolicyAgent(DeepAgent):
@@ -173,8 +173,7 @@ class PolicyAgent(DeepAgent):
         s = self.last_stats
         self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=float(np.mean(norms)) if norms else None,
                        adv_mean=float(np.mean(advantages)), adv_std=float(np.std(advantages)),
-                       explained_variance=None if values is None else explained_variance(values, returns),
-                       lr=self.config.lr, **more)
+                       explained_variance=None if values is None else explained_variance(values, returns), **more)
 
     def approx_kl(self, x: Any, actions: Any, old_logp: Any) -> float:
         """How far an update moved the policy on its data: KL(π_old ‖ π) ≈ mean[(ρ − 1) − log ρ]."""

@@ -257,15 +257,14 @@ class DQN(DeepAgent):
             lines.append(self._truncation_note(t))
         if cfg.bug_no_target_network and not t.terminated:
             lines.append(f"V(s′) = {self._next_value(t.next_obs):.4g} from the Q-network itself"
-                         f" — the target network says {self._next_value(t.next_obs, bugs=False):.4g}")
+                         f" — without the bug {self._next_value(t.next_obs, bugs=False):.4g}")
         if cfg.bug_target_every_100_episodes:
-            lines.append(f"target network {self.steps - self.synced_at:,} steps old"
-                         f" — synced every {cfg.target_update:,} steps, at most {cfg.target_update - 1:,}")
+            lines.append(f"target {self.steps - self.synced_at:,} steps old — without the bug ≤ {cfg.target_update - 1:,}")
         if cfg.bug_epsilon_per_gradient_step:
             lines.append(f"ε {self._epsilon:.3g} after {self._gradient_steps_done:,} gradient steps"
-                         f" — on its own schedule {self._epsilon_without_bug():.3g}")
+                         f" — without the bug {self._epsilon_without_bug():.3g}")
         if cfg.bug_replay_of_one:
-            lines.append(f"learned from this transition alone — a batch would be {cfg.batch_size} of {self.memory.size:,} stored")
+            lines.append(f"a batch of this transition alone — without the bug {cfg.batch_size} of {self.memory.size:,}")
         return "\n".join(lines)
 
     def _epsilon_without_bug(self) -> float:
@@ -306,9 +305,9 @@ class DQN(DeepAgent):
             sync = f"in {left} episode{'s' * (left != 1)}"
         else:
             sync = f"in {cfg.target_update - self.steps % cfg.target_update:,} steps"
-        facts = (("ε", f"{self._epsilon:.3f}"), ("replay", f"{memory.size:,} / {memory.capacity:,}"),
+        facts = (("replay", f"{memory.size:,} / {memory.capacity:,}"),
                  ("target sync", "never (no target network)" if cfg.bug_no_target_network else sync),
-                 ("gradient steps", f"{trace.updates * cfg.gradient_steps:,}"))
+                 ("grad steps", f"{trace.updates * cfg.gradient_steps:,}"))
         td = trace.td_histogram()
         return Internals(self.algo, trace.updates, trace.frozen(), () if td is None else (td,), facts,
                          self._q_over_replay(), tuple(active_bugs(cfg)))

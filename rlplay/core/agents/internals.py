@@ -42,14 +42,16 @@ class Histogram:
     n: int
 
     @classmethod
-    def of(cls, name: str, values: np.ndarray, bins: int = HIST_BINS) -> "Histogram":
+    def of(cls, name: str, values: np.ndarray, bins: int = HIST_BINS, tail: float = 0.02) -> "Histogram":
+        """Bins from the ``tail`` to the 1 − ``tail`` quantile; values beyond go into the end bins (a few
+        large TD errors would otherwise squeeze the rest into one bar)."""
         values = values[np.isfinite(values)]
         if values.size == 0:
             return cls(name, (), 0.0, 0.0, 0)
-        low, high = float(values.min()), float(values.max())
+        low, high = (float(q) for q in np.quantile(values, (tail, 1.0 - tail)))
         if high <= low:
             high = low + 1e-9
-        counts, _ = np.histogram(values, bins=bins, range=(low, high))
+        counts, _ = np.histogram(np.clip(values, low, high), bins=bins, range=(low, high))
         return cls(name, tuple(int(c) for c in counts), low, high, int(values.size))
 
 

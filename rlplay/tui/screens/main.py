@@ -36,6 +36,7 @@ from rlplay.tui.widgets.gym_views import (
     TupleStateView,
 )
 from rlplay.tui.widgets.inspector import StepInspector
+from rlplay.tui.widgets.internals_panel import InternalsPanel
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
 from rlplay.tui.widgets.returns_slot import ReturnsSlot
@@ -76,6 +77,8 @@ class MainScreen(CommandScreen):
         _key("a", "choose_algorithm", "algorithm", show=False),
         _key("x", "race", "race", title="Race",
              help="Race this agent against another algorithm or settings, on several seeds"),
+        _key("i", "internals", "internals (deep agents)", show=False, title="Internals",
+             help="A deep agent's training from inside: sparklines of loss, gradient norm, KL, ..."),
     ]
 
     def __init__(self) -> None:
@@ -146,6 +149,7 @@ class MainScreen(CommandScreen):
                     values = CurrentValues(names, id="values")
                     values.border_title = "Values"
                 yield values
+                yield InternalsPanel(id="internals")  # in the values panel's place while shown (i)
                 inspector = StepInspector(names, labeller, id="inspector")
                 inspector.border_title = "Last step"
                 yield inspector
@@ -213,6 +217,7 @@ class MainScreen(CommandScreen):
             values.show(snap.view)  # type: ignore[attr-defined]
         self._watch(values)
         self.query_one(StepInspector).show(snap.last_step)
+        self.query_one(InternalsPanel).show(snap.internals)
         now = time.monotonic()
         slot = self.query_one(ReturnsSlot)
         slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
@@ -334,6 +339,12 @@ class MainScreen(CommandScreen):
     def action_race(self) -> None:
         self._acted()
         self.rl_app.ask_race()
+
+    def action_internals(self) -> None:
+        self._acted()
+        self.toggle_class("-internals")
+        for panel in self.query(InternalsPanel):
+            panel.refresh()
 
     def action_help(self) -> None:
         self._acted()

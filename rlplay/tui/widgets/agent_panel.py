@@ -31,7 +31,11 @@ SYMBOLS = {"alpha": "α", "gamma": "γ", "epsilon": "ε", "epsilon_min": "ε min
            "value_coef": "value coef", "entropy_coef": "entropy", "batch_episodes": "batch eps",
            "lam": "λ", "planning_steps": "planning",
            "double_dqn": "double DQN", "normalize_returns": "norm. return", "normalize_advantage": "norm. adv.",
-           "exploring_starts": "expl. starts"}
+           "exploring_starts": "expl. starts",
+           # DQN's defects to switch on (params ``bug``): the label turns the warning colour while one is on
+           "bug_truncation_ends": "bug cut=end", "bug_target_every_100_episodes": "bug sync/100ep",
+           "bug_epsilon_per_gradient_step": "bug ε/grad", "bug_no_target_network": "bug no target",
+           "bug_replay_of_one": "bug replay=1"}
 
 
 # Applies a setting and returns the value applied; raises RlplayError (HyperparameterError) to refuse it.
@@ -156,18 +160,21 @@ class ToggleField(Horizontal):
     ToggleField { height: 1; }
     ToggleField > Label { width: 13; color: $text-muted; text-wrap: nowrap; text-overflow: ellipsis; }
     ToggleField > HyperToggle { width: 1fr; }
+    ToggleField.-bug-on > Label { color: $warning; text-style: bold; }
     """
 
     def __init__(self, name: str, spec: ParamSpec, value: Any) -> None:
         super().__init__()
         self.param, self.spec = name, spec
         self.input = HyperToggle(name, spec, value)
+        self.set_class(spec.bug and bool(value), "-bug-on")
 
     def compose(self) -> ComposeResult:
         yield Label(label_for(self.param))
         yield self.input
 
     def show(self, value: Any) -> None:
+        self.set_class(self.spec.bug and bool(value), "-bug-on")
         if bool(value) != self.input.value:
             with self.input.prevent(Checkbox.Changed):  # the setting itself, not someone toggling it
                 self.input.value = bool(value)

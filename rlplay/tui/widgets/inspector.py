@@ -67,6 +67,8 @@ class StepInspector(Widget):
             elif t.truncated:
                 text.append("   time limit", "yellow")
             text.append("\n")
+        if u.bug_note:  # what a defect switched on changed in this step's target
+            text.append(u.bug_note + "\n", f"bold {self.app.get_css_variables().get('warning', 'yellow')}")
         if u.loss is not None:
             text.append("loss ", "dim").append(fmt(u.loss)).append("\n")
         if u.kind == "stored" and not u.note:
