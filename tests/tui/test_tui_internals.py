@@ -1,0 +1,59 @@
+"""The internals panel (i) and the bug settings in the app: what is drawn comes from the snapshot."""
+
+from __future__ import annotations
+
+from tui_support import make_app, sync, wait_for
+
+from rlplay.core.world.scenes import load_scene
+from rlplay.tui.widgets.agent_panel import ToggleField
+from rlplay.tui.widgets.inspector import StepInspector
+from rlplay.tui.widgets.internals_panel import InternalsPanel, internals_text, sparkline
+
+SIZE = (120, 36)
+
+
+def test_sparkline_scales_to_its_own_range_and_keeps_the_last_values():
+    assert sparkline([0.0, 1.0, 2.0, 3.0], 4) == "▁▃▆█"
+    assert sparkline([5.0, 0.0, 7.0], 2) == "▁█" and sparkline([2.0, 2.0], 5) == "▁▁" and sparkline([], 3) == ""
+
+
+@sync
+async def test_i_shows_the_internals_in_place_of_the_values_and_they_follow_training():
+    app = make_app(load_scene("cartpole"), params={"learning_starts": 10, "train_freq": 8, "gradient_steps": 2})
+    async with app.run_test(size=SIZE) as pilot:
+        panel = app.screen.query_one(InternalsPanel)
+        assert not panel.display and app.screen.query_one("#values").display
+        await pilot.press("i")
+        await pilot.pause()
+        assert panel.display and not app.screen.query_one("#values").display
+        for _ in range(3):
+            await pilot.press("e")  # hand episodes: learning starts at step 10
+        await wait_for(pilot, lambda: app.engine.session.snapshot.internals.updates > 0)
+        await pilot.pause()
+        inside = app.engine.session.snapshot.internals
+        shown = str(panel.render())
+        assert f"{inside.get('loss').last:.4g}"[:5] in shown and "TD error" in shown and "Q(s,·) over" in shown
+        assert shown == str(internals_text(inside, panel.size.width, app.get_css_variables()["warning"]))
+        await pilot.press("i")
+        await pilot.pause()
+        assert not panel.display and app.screen.query_one("#values").display
+
+
+@sync
+async def test_an_active_bug_is_marked_in_the_agent_panel_and_the_inspector_says_what_it_changed():
+    app = make_app(load_scene("cartpole-tutorial"), params={"bug_no_target_network": True})
+    async with app.run_test(size=SIZE) as pilot:
+        fields = {f.param: f for f in app.screen.query(ToggleField)}
+        assert fields["bug_no_target_network"].has_class("-bug-on")
+        assert not fields["bug_replay_of_one"].has_class("-bug-on")
+        for _ in range(40):  # learning starts after 32 steps
+            await pilot.press("n")
+        await wait_for(pilot, lambda: app.engine.session.snapshot.last_step is not None
+                       and app.engine.session.snapshot.last_step.update.kind == "batch")
+        await pilot.pause()
+        note = app.engine.session.snapshot.last_step.update.bug_note
+        assert "from the Q-network itself — without the bug" in note
+        assert note.split(" — ")[0] in str(app.screen.query_one(StepInspector).render())
+        await pilot.press("i")
+        await pilot.pause()
+        assert "⚠ bug on: no target network" in str(app.screen.query_one(InternalsPanel).render())
