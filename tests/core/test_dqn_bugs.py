@@ -115,7 +115,7 @@ def test_replay_of_one_learns_from_the_latest_transition_alone():
     buggy = agent(bug_replay_of_one=True)
     for _ in range(8):
         update = buggy.learn(transition(rng))
-    assert buggy.memory.last_ages.tolist() == [0]
+    assert buggy.memory.last_ages().tolist() == [0]
     assert "on the latest transition alone" in update.note
     assert buggy.trace.td_errors[-1].shape == (1,)
 

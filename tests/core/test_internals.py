@@ -38,14 +38,15 @@ def test_dqn_internals_after_training_rounds():
     session.run(steps=700)
     inside: Internals = session.snapshot.internals
     agent = session.agent
-    assert inside.updates == 5  # rounds at steps 300, 400, ..., 700
-    assert len(inside.get("loss").values) == 5 and inside.get("epsilon").last == pytest.approx(agent.epsilon)
+    assert inside.updates == 20  # 4 gradient steps in each round, at steps 300, 400, ..., 700
+    # Every 16th gradient step is traced (0 and 16: in the first round and the fifth).
+    assert len(inside.get("loss").values) == 2 and inside.get("epsilon").last == pytest.approx(agent.epsilon)
     assert inside.get("grad_norm").last > 0
     td = inside.histograms[0]
-    assert td.name == "TD error" and td.n == 5 * 4 * 64 and sum(td.counts) == td.n
-    assert inside.q_values.actions == ("0", "1") and inside.q_values.states == 512
-    # Q over the replay agrees with the network on 512 of the 700 stored states, evenly spread.
-    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, 699, 512).astype(int))]])
+    assert td.name == "TD error" and td.n == 2 * 64 and sum(td.counts) == td.n
+    assert inside.q_values.actions == ("0", "1") and inside.q_values.states == 256
+    # Q over the replay agrees with the network on 256 of the 700 stored states, evenly spread.
+    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, 699, 256).astype(int))]])
     assert inside.q_values.mean == pytest.approx(tuple(q.mean(axis=0)), rel=1e-4)
     facts = dict(inside.facts)
     assert facts["replay"] == "700 / 100,000" and facts["target sync"] == f"in {256 - 700 % 256} steps"

@@ -40,6 +40,7 @@ class DeepAgent(Agent):
     """An agent with torch networks. Subclasses build ``self.networks`` and ``self.optimiser``."""
 
     tabular = False  # continuous observations go to the network as they are
+    record_internals = True  # keep the internals trace (off: benchmarks/internals_cost.py's reference)
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed)
@@ -156,7 +157,7 @@ class PolicyAgent(DeepAgent):
 
         cfg = self.config
         loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
-        norm = _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm)
+        norm = _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm, measure=self.record_internals)
         self.grad_norms.append(norm)
         value = float(loss.item())
         self.check_finite(value)
@@ -164,12 +165,18 @@ class PolicyAgent(DeepAgent):
                            "entropy": float(entropy.mean().item()), **stats}
         return value
 
-    def trace_update(self, advantages: np.ndarray, values: np.ndarray | None, returns: np.ndarray, **more: float | None) -> None:
+    def trace_update(self, advantages: np.ndarray, values: np.ndarray | None, returns: np.ndarray,
+                     kl_from: tuple | None = None, **more: float | None) -> None:
         """One point per update in the internals' series, from the update's raw advantages, the
-        critic's values before it and the returns it was fitted to (None: no critic)."""
+        critic's values before it and the returns it was fitted to (None: no critic). ``kl_from``:
+        (states, actions, log π_old) to measure the update's KL on."""
         from rlplay.core.agents.internals import explained_variance
 
         norms, self.grad_norms = self.grad_norms, []
+        if not self.record_internals:
+            return
+        if kl_from is not None:
+            more["approx_kl"] = self.approx_kl(*kl_from)
         s = self.last_stats
         self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=float(np.mean(norms)) if norms else None,
                        adv_mean=float(np.mean(advantages)), adv_std=float(np.std(advantages)),

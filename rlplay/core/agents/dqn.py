@@ -28,7 +28,8 @@ from rlplay.core.agents.internals import ActionValues, Internals, Trace
 from rlplay.core.params import active_bugs, hp
 
 TUTORIAL_SYNC_EPISODES = 100  # the tutorial synced its target network every 100 episodes
-Q_SAMPLE = 512  # stored states the internals panel's Q(s, ·) statistics are taken over
+Q_SAMPLE = 256  # stored states the internals panel's Q(s, ·) statistics are taken over
+RECORD_EVERY = 16  # gradient steps between two recorded in the internals trace: ≤ 1% of the training
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ class ReplayMemory:
         self.terminated = np.zeros(capacity, dtype=np.float32)
         self.size = 0
         self._at = 0
-        self.last_ages: np.ndarray | None = None  # env steps since each transition of the last batch was stored
+        self.last_idx: np.ndarray | None = None  # the rows of the last batch
 
     def add(self, obs: Any, action: int, reward: float, next_obs: Any, terminated: bool) -> None:
         i = self._at
@@ -86,12 +87,16 @@ class ReplayMemory:
     def sample(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
         return self._rows(rng.integers(0, self.size, size=n))
 
+    def last_ages(self) -> np.ndarray:
+        """Env steps since each transition of the last batch was stored (0: the newest)."""
+        return (self._at - 1 - self.last_idx) % self.capacity
+
     def latest(self) -> tuple[np.ndarray, ...]:
         """A batch of the newest transition alone (a replay memory of one)."""
         return self._rows(np.array([(self._at - 1) % self.capacity]))
 
     def _rows(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
-        self.last_ages = (self._at - 1 - idx) % self.capacity
+        self.last_idx = idx
         return self.obs[idx], self.actions[idx], self.rewards[idx], self.next_obs[idx], self.terminated[idx]
 
 
@@ -119,7 +124,8 @@ class DQN(DeepAgent):
         self.linear = cfg.exploration_steps > 0  # a hand-set ε ends the linear fall
         self._epsilon = cfg.epsilon
         self.last_loss: float | None = None
-        self._gradient_steps_done = 0  # counted only while ε decays per gradient step (the tutorial's bug)
+        self.gradient_steps_done = 0
+        self._drawn: tuple | None = None  # (gradient steps, series, histograms, Q over replay) last made
         self.episodes = 0  # finished, for the tutorial's sync every 100 episodes
         self.synced_at = 0  # env step of the last target sync
         self.trace = Trace(("loss", "grad_norm", "td_abs", "q_mean", "age", "epsilon"))
@@ -191,7 +197,8 @@ class DQN(DeepAgent):
         loss = float(np.mean(losses))
         self.check_finite(loss)
         self.last_loss = loss
-        self._trace_round()
+        if self._round:
+            self._trace_round()
         target = t.reward + (0.0 if ends else cfg.gamma * self._next_value(t.next_obs))
         batch = "the latest transition alone" if cfg.bug_replay_of_one else f"batches of {cfg.batch_size}"
         return Update("batch", td_target=target, td_error=target - q_before, q_before=q_before,
@@ -219,17 +226,20 @@ class DQN(DeepAgent):
         loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
         loss = loss_fn(q, y)
         # Gradient norms cost a pass of their own without clipping: then every 8th step is measured.
-        norm = _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm, measure=self.trace.updates % 8 == 0)
+        record = self.record_internals and self.gradient_steps_done % RECORD_EVERY == 0
+        norm = _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm, measure=record)
+        self.gradient_steps_done += 1
         if cfg.bug_epsilon_per_gradient_step:
-            self._gradient_steps_done += 1
             self._decay_epsilon()
-            self._epsilon = self._scheduled_epsilon(self._gradient_steps_done)
-        td = (q - y).detach().numpy()
-        self._round.append((float(loss.item()), norm, td, float(q.detach().mean()), float(self.memory.last_ages.mean())))
-        return self._round[-1][0]
+            self._epsilon = self._scheduled_epsilon(self.gradient_steps_done)
+        value = float(loss.item())
+        if record:
+            ages = self.memory.last_ages()
+            self._round.append((value, norm, (q - y).detach().numpy(), float(q.detach().mean()), float(ages.mean())))
+        return value
 
     def _trace_round(self) -> None:
-        """One point per training round in the internals' series: the means over its gradient steps."""
+        """One point per training round in the internals' series: the means over its recorded gradient steps."""
         rows, self._round = self._round, []
         norms = [r[1] for r in rows if r[1] is not None]
         self.trace.td_errors.append(np.concatenate([r[2] for r in rows]))
@@ -261,7 +271,7 @@ class DQN(DeepAgent):
         if cfg.bug_target_every_100_episodes:
             lines.append(f"target {self.steps - self.synced_at:,} steps old — without the bug ≤ {cfg.target_update - 1:,}")
         if cfg.bug_epsilon_per_gradient_step:
-            lines.append(f"ε {self._epsilon:.3g} after {self._gradient_steps_done:,} gradient steps"
+            lines.append(f"ε {self._epsilon:.3g} after {self.gradient_steps_done:,} gradient steps"
                          f" — without the bug {self._epsilon_without_bug():.3g}")
         if cfg.bug_replay_of_one:
             lines.append(f"a batch of this transition alone — without the bug {cfg.batch_size} of {self.memory.size:,}")
@@ -307,10 +317,12 @@ class DQN(DeepAgent):
             sync = f"in {cfg.target_update - self.steps % cfg.target_update:,} steps"
         facts = (("replay", f"{memory.size:,} / {memory.capacity:,}"),
                  ("target sync", "never (no target network)" if cfg.bug_no_target_network else sync),
-                 ("grad steps", f"{trace.updates * cfg.gradient_steps:,}"))
-        td = trace.td_histogram()
-        return Internals(self.algo, trace.updates, trace.frozen(), () if td is None else (td,), facts,
-                         self._q_over_replay(), tuple(active_bugs(cfg)))
+                 ("grad steps", f"{self.gradient_steps_done:,} (every {RECORD_EVERY}th traced)"))
+        if self._drawn is None or self._drawn[0] != self.gradient_steps_done:  # between rounds: what was made
+            td = trace.td_histogram()
+            self._drawn = (self.gradient_steps_done, trace.frozen(), () if td is None else (td,), self._q_over_replay())
+        _, series, histograms, q_values = self._drawn
+        return Internals(self.algo, self.gradient_steps_done, series, histograms, facts, q_values, tuple(active_bugs(cfg)))
 
     def _q_over_replay(self) -> ActionValues | None:
         """Q(s, ·) over up to Q_SAMPLE stored states, evenly spread (no random draw: the run's RNG is its own)."""

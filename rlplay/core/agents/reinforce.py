@@ -88,7 +88,7 @@ class Reinforce(PolicyAgent):
             advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8)
         loss = self.descend(-(logp * advantage).mean(), value_loss, entropy, samples=len(self.returns))
         self.trace_update(raw_advantage, None if values is None else values.detach().numpy(), returns.numpy(),
-                          approx_kl=self.approx_kl(x, actions, logp.detach()))
+                          kl_from=(x, actions, logp.detach()))
         self.obs, self.actions, self.returns, self.episodes_held = [], [], [], 0
         return loss
 

@@ -1,0 +1,70 @@
+"""What the internals panel costs the training: each deep preset trained with its internals trace
+kept and with it off (the reference, same run, same seed: the same arithmetic), interleaved, in CPU
+seconds of the training thread (steadier than wall time on a shared machine; the fastest of the
+rounds, as other processes only ever add to a run's time); then the cost of
+making the Internals a snapshot carries, at the playground's 30 snapshots a second.
+
+    python benchmarks/internals_cost.py                      # every deep preset, 3,000 steps, 3 rounds
+    python benchmarks/internals_cost.py --presets cartpole --steps 5000 --rounds 5
+
+The claim it checks: the trace costs at most 1% of the training's speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+PRESETS = ("cartpole", "cartpole-tutorial", "cartpole-ppo", "cartpole-a2c", "cartpole-reinforce", "acrobot")
+SNAPSHOT_HZ = 30
+
+
+def train_cpu_seconds(preset: str, steps: int, record: bool, seed: int) -> tuple[float, float, int]:
+    """(CPU seconds of training, CPU seconds per ``internals()`` call, steps) for one run."""
+    from rlplay.core.agents.deep import DeepAgent
+    from rlplay.core.run.session import Session
+    from rlplay.core.world.scenes import load_scene
+
+    DeepAgent.record_internals = record
+    session = Session(load_scene(preset), seed=seed)
+    session.set_eval_plan(session.evaluations.plan.__class__())  # no evaluation: training alone
+    t0 = time.thread_time()
+    session.run(steps=steps, publish_hz=0)
+    train = time.thread_time() - t0
+    calls = 50
+    t0 = time.thread_time()
+    for _ in range(calls):
+        session.agent._drawn = None  # DQN keeps what it made until the next gradient step: time a fresh one
+        session.agent.internals()
+    per_call = (time.thread_time() - t0) / calls
+    return train, per_call, session.total_steps
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--presets", nargs="*", default=list(PRESETS))
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--rounds", type=int, default=3, help="runs of each kind, interleaved")
+    ap.add_argument("--seed", type=int, default=5)
+    args = ap.parse_args(argv)
+    print(f"{'preset':<20} {'off s':>7} {'on s':>7} {'on/off':>7}  {'internals() ms':>14}  {'at 30 Hz':>9}")
+    for preset in args.presets:
+        off, on, calls = [], [], []
+        for _ in range(args.rounds):
+            off.append(train_cpu_seconds(preset, args.steps, False, args.seed)[0])
+            seconds, per_call, steps = train_cpu_seconds(preset, args.steps, True, args.seed)
+            on.append(seconds)
+            calls.append(per_call)
+        ratio = min(on) / min(off)
+        call = statistics.median(calls)
+        # A snapshot's internals, 30 times a second, as a share of a second of training.
+        share = call * SNAPSHOT_HZ
+        print(f"{preset:<20} {min(off):7.2f} {min(on):7.2f} {ratio:7.3f}×"
+              f"  {call * 1e3:14.3f}  {share:9.2%}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
