@@ -2,7 +2,8 @@
 kept and with it off (the reference, same run, same seed: the same arithmetic), interleaved, in CPU
 seconds of the training thread (steadier than wall time on a shared machine; the fastest of the
 rounds, as other processes only ever add to a run's time); then the cost of
-making the Internals a snapshot carries, at the playground's 30 snapshots a second.
+making the Internals a snapshot carries, afresh at each of the playground's 30 snapshots a second
+(an upper bound: DQN makes them again only after a traced round, every 16th gradient step).
 
     python benchmarks/internals_cost.py                      # every deep preset, 3,000 steps, 3 rounds
     python benchmarks/internals_cost.py --presets cartpole --steps 5000 --rounds 5

@@ -22,7 +22,8 @@ def test_histogram_puts_the_far_tails_in_its_end_bins():
     values = np.concatenate([np.linspace(-1.0, 1.0, 98), [-50.0, 80.0]])
     h = Histogram.of("x", values, bins=4)
     assert -1.0 <= h.low < -0.9 and 0.9 < h.high <= 1.0 and sum(h.counts) == 100
-    assert h.counts[0] == h.counts[-1] >= 2  # the outliers counted at the ends, the middle evenly spread
+    # The outliers counted at the ends, not stretching the range: the 98 in the middle fill every bin evenly.
+    assert min(h.counts) >= 24 and h.counts[0] >= 25 and h.counts[-1] >= 25
 
 
 def test_explained_variance_is_one_for_a_perfect_critic_and_zero_for_a_constant():

@@ -125,7 +125,7 @@ class DQN(DeepAgent):
         self._epsilon = cfg.epsilon
         self.last_loss: float | None = None
         self.gradient_steps_done = 0
-        self._drawn: tuple | None = None  # (gradient steps, series, histograms, Q over replay) last made
+        self._drawn: tuple | None = None  # (rounds traced, series, histograms, Q over replay) last made
         self.episodes = 0  # finished, for the tutorial's sync every 100 episodes
         self.synced_at = 0  # env step of the last target sync
         self.trace = Trace(("loss", "grad_norm", "td_abs", "q_mean", "age", "epsilon"))
@@ -318,9 +318,9 @@ class DQN(DeepAgent):
         facts = (("replay", f"{memory.size:,} / {memory.capacity:,}"),
                  ("target sync", "never (no target network)" if cfg.bug_no_target_network else sync),
                  ("grad steps", f"{self.gradient_steps_done:,} (every {RECORD_EVERY}th traced)"))
-        if self._drawn is None or self._drawn[0] != self.gradient_steps_done:  # between rounds: what was made
+        if self._drawn is None or self._drawn[0] != trace.updates:  # made again only once more is traced
             td = trace.td_histogram()
-            self._drawn = (self.gradient_steps_done, trace.frozen(), () if td is None else (td,), self._q_over_replay())
+            self._drawn = (trace.updates, trace.frozen(), () if td is None else (td,), self._q_over_replay())
         _, series, histograms, q_values = self._drawn
         return Internals(self.algo, self.gradient_steps_done, series, histograms, facts, q_values, tuple(active_bugs(cfg)))
 
