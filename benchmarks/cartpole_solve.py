@@ -6,7 +6,8 @@ Two protocols, both run here, side by side, on the same seeds and machine:
   own evaluation while training, stop-on-solved and keep-best), then ``rlplay eval a.rlplay
   --episodes 100``'s mean of the saved agent. Reported: solved_at_steps, training seconds (no
   evaluation time), the eval mean, and whether it is >= the scene's level (CartPole 475,
-  Acrobot -100).
+  Acrobot -100); and the seconds to the first solve without and with the preset's own
+  evaluations up to it (prorated, as in benchmarks/preset_solve_rates.py: the metrics hold no clock).
 * ``zoo``: the issue's reference protocol: greedy evaluation every 2,500 env steps (10 episodes,
   not counted as training time), the Zoo's budget (DQN 50,000 steps, PPO 100,000), the first
   evaluation with mean >= 475. Run on Stable-Baselines3 with RL Zoo's tuned CartPole-v1 settings
@@ -45,19 +46,27 @@ ZOO = {"cartpole": ("dqn", 50_000, 1), "cartpole-ppo": ("ppo", 100_000, 8)}
 
 def preset_run(preset: str, seed: int) -> dict:
     """``rlplay train PRESET --seed S --save F`` then ``rlplay eval F --episodes 100``, in-process."""
+    import json
+
+    from preset_solve_rates import seconds_to_solve
+
     from rlplay.core.run.session import Session
     from rlplay.core.run.training import RunSpec, run_training
 
     spec = RunSpec.from_scene(preset, seed=seed)
     with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "a.rlplay")
-        summary = run_training(spec.with_(eval_episodes=0), save=path)
+        path, metrics = os.path.join(tmp, "a.rlplay"), os.path.join(tmp, "m.jsonl")
+        summary = run_training(spec.with_(eval_episodes=0), save=path, metrics=metrics)
         returns = Session.load(path).evaluate(100)
+        with open(metrics, encoding="utf-8") as f:
+            summary["eval_log"] = [json.loads(line) for line in f if line.startswith('{"eval"')]
     level = summary["solved"]
     mean = sum(returns) / len(returns)
+    to_solve = seconds_to_solve(summary) or (None, None)
     return {"kind": "preset", "name": preset, "seed": seed, "solved_at": summary["solved_at_steps"],
             "seconds": summary["wall_seconds"], "steps": summary["steps"], "eval": mean,
-            "ok": level is not None and mean >= level, "rate": summary["steps_per_second"]}
+            "ok": level is not None and mean >= level, "rate": summary["steps_per_second"],
+            "to_solve": to_solve[0], "to_solve_with_evals": to_solve[1]}
 
 
 def rlplay_zoo_protocol(preset: str, seed: int) -> dict:
@@ -68,7 +77,8 @@ def rlplay_zoo_protocol(preset: str, seed: int) -> dict:
     s = run_training(spec)
     # Training seconds up to the solve: the run stopped there.
     return {"kind": "zoo", "name": f"rlplay {preset}", "seed": seed, "solved_at": s["solved_at_steps"],
-            "seconds": s["wall_seconds"], "steps": s["steps"], "rate": s["steps_per_second"]}
+            "seconds": s["wall_seconds"], "steps": s["steps"], "rate": s["steps_per_second"],
+            "with_evals": s["wall_seconds"] + s["eval_seconds"]}
 
 
 def sb3_zoo_protocol(preset: str, seed: int) -> dict:
@@ -123,7 +133,7 @@ def sb3_zoo_protocol(preset: str, seed: int) -> dict:
     seconds = time.perf_counter() - t0 - callback.eval_seconds
     steps = model.num_timesteps
     return {"kind": "zoo", "name": f"sb3 zoo {algo}", "seed": seed, "solved_at": callback.solved_at,
-            "seconds": seconds, "steps": steps, "rate": steps / seconds}
+            "seconds": seconds, "steps": steps, "rate": steps / seconds, "with_evals": seconds + callback.eval_seconds}
 
 
 def run_job(job: tuple) -> dict:
@@ -148,6 +158,10 @@ def report(rows: list[dict], label: str) -> dict:
     if rows and "eval" in rows[0]:
         ok = sum(r["ok"] for r in rows)
         line += f"  eval ≥ level {ok}/{len(rows)}  eval median {statistics.median(r['eval'] for r in rows):.1f}  min {min(r['eval'] for r in rows):.1f}"
+        line += (f"  s to solve {fmt(med([r['to_solve'] for r in solved]), '.1f')}"
+                 f" (with evals {fmt(med([r['to_solve_with_evals'] for r in solved]), '.1f')})")
+    if rows and "with_evals" in rows[0]:
+        line += f"  median s with evals {fmt(med([r['with_evals'] for r in rows]), '.1f')}"
     print(line, flush=True)
     return {"steps": steps, "seconds": secs}
 
