@@ -40,6 +40,7 @@ class ActorCritic(PolicyAgent):
     Config = ActorCriticConfig
     summary = "advantage actor-critic: n-step or GAE(λ) advantages from a learned critic"
     update_rule = "θ ← θ + lr ∇ log π(a|s) A, A from δ = r + γ V(s') − V(s); V fits the returns"
+    trace_every = 8  # its updates are small and many
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed, with_value=True)

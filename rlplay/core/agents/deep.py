@@ -134,6 +134,7 @@ class PolicyAgent(DeepAgent):
     """
 
     value_name: ClassVar[str] = "critic"
+    trace_every: ClassVar[int] = 1  # updates between two traced: the trace costs under 1% of the training
 
     def __init__(self, world: World, config: Any, seed: int, *, with_value: bool) -> None:
         super().__init__(world, config, seed)
@@ -150,6 +151,7 @@ class PolicyAgent(DeepAgent):
         self.last_stats: dict[str, Any] = {}
         self.trace = Trace(POLICY_SERIES)
         self.grad_norms: list[float] = []  # this update's gradient steps (PPO has many)
+        self.updates_seen = 0
 
     def descend(self, policy_loss: Any, value_loss: Any, entropy: Any, **stats: Any) -> float:
         """One gradient step on policy loss + value_coef · value loss − entropy_coef · entropy; the loss."""
@@ -157,8 +159,10 @@ class PolicyAgent(DeepAgent):
 
         cfg = self.config
         loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy.mean()
-        norm = _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm, measure=self.record_internals)
-        self.grad_norms.append(norm)
+        tracing = self.tracing()
+        norm = _torch.descend(self.optimiser, loss, self.params, cfg.max_grad_norm, measure=tracing)
+        if tracing:
+            self.grad_norms.append(norm)
         value = float(loss.item())
         self.check_finite(value)
         self.last_stats = {"loss": value, "policy_loss": float(policy_loss.item()), "value_loss": float(value_loss.item()),
@@ -173,7 +177,9 @@ class PolicyAgent(DeepAgent):
         from rlplay.core.agents.internals import explained_variance
 
         norms, self.grad_norms = self.grad_norms, []
-        if not self.record_internals:
+        tracing = self.tracing()
+        self.updates_seen += 1
+        if not tracing:
             return
         if kl_from is not None:
             more["approx_kl"] = self.approx_kl(*kl_from)
@@ -181,6 +187,10 @@ class PolicyAgent(DeepAgent):
         self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=float(np.mean(norms)) if norms else None,
                        adv_mean=float(np.mean(advantages)), adv_std=float(np.std(advantages)),
                        explained_variance=None if values is None else explained_variance(values, returns), **more)
+
+    def tracing(self) -> bool:
+        """Whether the update under way goes into the internals trace."""
+        return self.record_internals and self.updates_seen % self.trace_every == 0
 
     def approx_kl(self, x: Any, actions: Any, old_logp: Any) -> float:
         """How far an update moved the policy on its data: KL(π_old ‖ π) ≈ mean[(ρ − 1) − log ρ]."""
@@ -194,11 +204,12 @@ class PolicyAgent(DeepAgent):
 
     def internals(self) -> Internals:
         s = self.last_stats
-        facts = [("updates", f"{self.trace.updates:,}"), ("lr", f"{self.config.lr:.3g}")]
+        every = f" (every {self.trace_every}th traced)" if self.trace_every > 1 else ""
+        facts = [("updates", f"{self.updates_seen:,}{every}"), ("lr", f"{self.config.lr:.3g}")]
         if s:
             facts.append(("policy loss", f"{s['policy_loss']:.4g}"))
             facts.append(("value loss", f"{s['value_loss']:.4g}"))
-        return Internals(self.algo, self.trace.updates, self.trace.frozen(), facts=tuple(facts))
+        return Internals(self.algo, self.updates_seen, self.trace.frozen(), facts=tuple(facts))
 
     def state_value(self, obs: Any) -> float | None:
         """V(obs) from the baseline or critic, if the agent has one."""

@@ -46,6 +46,7 @@ class PPOConfig(DeepConfig):
 
 
 class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update differs
+    trace_every = 1  # one update is many gradient steps: tracing each costs little beside them
     algo = "ppo"
     Config = PPOConfig
     summary = "proximal policy optimisation: clipped surrogate, GAE(λ), epochs of minibatches per rollout"
