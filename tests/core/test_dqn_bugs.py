@@ -124,7 +124,7 @@ def test_the_three_tutorial_bugs_together_run_in_a_session_and_are_named_in_its_
     bugs = {"bug_truncation_ends": True, "bug_target_every_100_episodes": True, "bug_epsilon_per_gradient_step": True}
     session = Session(load_scene("cartpole-tutorial"), params=bugs, seed=0)
     session.run(steps=300)
-    assert session.snapshot.internals.bugs == tuple(bugs)
+    assert session.snapshot.view.internals.bugs == tuple(bugs)
     assert all(session.hyperparameters()[name] is True for name in bugs)
     assert session.agent.epsilon < 0.995 ** 200  # decayed at each of its ~270 gradient steps
-    pickle.loads(pickle.dumps(session.snapshot.internals))  # a worker process can send it
+    pickle.loads(pickle.dumps(session.snapshot.view.internals))  # a worker process can send it

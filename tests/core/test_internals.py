@@ -35,9 +35,9 @@ def test_explained_variance_is_one_for_a_perfect_critic_and_zero_for_a_constant(
 
 def test_dqn_internals_after_training_rounds():
     session = Session(load_scene("cartpole"), params={"learning_starts": 200, "train_freq": 100, "gradient_steps": 4}, seed=1)
-    assert session.snapshot.internals.updates == 0 and session.snapshot.internals.q_values is None
+    assert session.snapshot.view.internals.updates == 0 and session.snapshot.view.internals.q_values is None
     session.run(steps=700)
-    inside: Internals = session.snapshot.internals
+    inside: Internals = session.snapshot.view.internals
     agent = session.agent
     assert inside.updates == 20  # 4 gradient steps in each round, at steps 300, 400, ..., 700
     # Every 16th gradient step is traced (0 and 16: in the first round and the fifth).
@@ -59,7 +59,7 @@ def test_dqn_internals_after_training_rounds():
 def test_policy_agents_report_entropy_kl_and_explained_variance(scene):
     session = Session(load_scene(scene), seed=2)
     session.run(steps=1200)
-    inside = session.snapshot.internals
+    inside = session.snapshot.view.internals
     assert inside.updates > 0 and inside.algo == session.algo
     for name in ("entropy", "approx_kl", "adv_std", "grad_norm", "explained_variance"):
         series = inside.get(name)
@@ -74,4 +74,4 @@ def test_policy_agents_report_entropy_kl_and_explained_variance(scene):
 def test_tabular_agents_have_no_internals():
     session = Session(load_scene("cliff"), seed=0)
     session.run(steps=50)
-    assert session.snapshot.internals is None
+    assert session.snapshot.view.internals is None

@@ -28,9 +28,9 @@ async def test_i_shows_the_internals_in_place_of_the_values_and_they_follow_trai
         assert panel.display and not app.screen.query_one("#values").display
         for _ in range(3):
             await pilot.press("e")  # hand episodes: learning starts at step 10
-        await wait_for(pilot, lambda: app.engine.session.snapshot.internals.updates > 0)
+        await wait_for(pilot, lambda: app.engine.session.snapshot.view.internals.updates > 0)
         await pilot.pause()
-        inside = app.engine.session.snapshot.internals
+        inside = app.engine.session.snapshot.view.internals
         shown = str(panel.render())
         assert f"{inside.get('loss').last:.4g}"[:5] in shown and "TD error" in shown and "Q(s,·) over" in shown
         assert shown == str(internals_text(inside, panel.size.width, app.get_css_variables()["warning"]))

@@ -80,6 +80,7 @@ class AgentView:
     greedy: np.ndarray | None = None  # greedy action per state (grids)
     policy: np.ndarray | None = None  # π(a|s), states × actions (DP agents): arrows for every action with π > 0
     stats: Mapping[str, Any] = field(default_factory=dict)  # loss, replay fill, sweeps, ...
+    internals: Any = None  # a deep agent's Internals (rlplay.core.agents.internals): the internals panel's data
 
 
 class Agent(ABC):
@@ -142,11 +143,6 @@ class Agent(ABC):
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
         """What a UI shows, for the current observation ``obs``. ``states``: only these states'
         rows need to be right (a UI showing part of a big world); others may be NaN."""
-
-    def internals(self) -> Any:
-        """How training looks from inside (a :class:`rlplay.core.agents.internals.Internals`); None
-        for agents without networks. Called when a snapshot is made, where the training runs."""
-        return None
 
     # --- save and load ---------------------------------------------------------------------
     @abstractmethod

@@ -251,4 +251,5 @@ class PolicyAgent(DeepAgent):
             if values is None:
                 z = np.exp(logits - logits.max(axis=1, keepdims=True))
                 values = (z / z.sum(axis=1, keepdims=True)).max(axis=1)
-        return AgentView(current=current, values=values, greedy=greedy, stats=dict(self.last_stats))
+        return AgentView(current=current, values=values, greedy=greedy, stats=dict(self.last_stats),
+                         internals=self.internals())

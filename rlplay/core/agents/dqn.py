@@ -304,7 +304,7 @@ class DQN(DeepAgent):
         return AgentView(
             current={"q": tuple(map(float, self.forward("q", obs)))} if obs is not None else {},
             q_table=table, values=None if table is None else table.max(axis=1),
-            greedy=None if table is None else table.argmax(axis=1), stats=stats,
+            greedy=None if table is None else table.argmax(axis=1), stats=stats, internals=self.internals(),
         )
 
     def internals(self) -> Internals:

@@ -217,7 +217,7 @@ class MainScreen(CommandScreen):
             values.show(snap.view)  # type: ignore[attr-defined]
         self._watch(values)
         self.query_one(StepInspector).show(snap.last_step)
-        self.query_one(InternalsPanel).show(snap.internals)
+        self.query_one(InternalsPanel).show(snap.view.internals)
         now = time.monotonic()
         slot = self.query_one(ReturnsSlot)
         slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
