@@ -45,9 +45,9 @@ def test_dqn_internals_after_training_rounds():
     assert inside.get("grad_norm").last > 0
     td = inside.histograms[0]
     assert td.name == "TD error" and td.n == 2 * 64 and sum(td.counts) == td.n
-    assert inside.q_values.actions == ("0", "1") and inside.q_values.states == 256
-    # Q over the replay agrees with the network on 256 of the 700 stored states, evenly spread.
-    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, 699, 256).astype(int))]])
+    assert inside.q_values.actions == ("0", "1") and inside.q_values.states == 128
+    # Q over the replay agrees with the network on 128 of the 700 stored states, evenly spread.
+    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, 699, 128).astype(int))]])
     assert inside.q_values.mean == pytest.approx(tuple(q.mean(axis=0)), rel=1e-4)
     facts = dict(inside.facts)
     assert facts["replay"] == "700 / 100,000" and facts["target sync"] == f"in {256 - 700 % 256} steps"

@@ -28,7 +28,7 @@ from rlplay.core.agents.internals import ActionValues, Internals, Trace
 from rlplay.core.params import active_bugs, hp
 
 TUTORIAL_SYNC_EPISODES = 100  # the tutorial synced its target network every 100 episodes
-Q_SAMPLE = 256  # stored states the internals panel's Q(s, ·) statistics are taken over
+Q_SAMPLE = 128  # stored states the internals panel's Q(s, ·) statistics are taken over
 RECORD_EVERY = 16  # gradient steps between two recorded in the internals trace: ≤ 1% of the training
 
 
