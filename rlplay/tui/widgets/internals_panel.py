@@ -73,9 +73,11 @@ def internals_text(inside: Internals | None, width: int, warning: str = "yellow"
             text.append(bars(hist), "bold").append(f" {number(hist.high)}\n")
     q = inside.q_values
     if q is not None:
-        text.append(f"Q(s,·) over {q.states} stored states\n", "dim")
+        # One line: "Q(s,·) 0 17.9±3.39  1 18±3.31", over a sample of the replay memory.
+        text.append(f"{'Q(s,·)':<{LABEL_WIDTH}}", "dim")
         for name, mean, std in zip(q.actions, q.mean, q.std):
-            text.append(f"  {name:<8}", "dim").append(f"{number(mean)} ± {number(std)}\n")
+            text.append(f"{name} ", "dim").append(f"{mean:.3g}±{std:.2g}  ")
+        text.append(f"({q.states} stored)\n", "dim")
     return text
 
 
