@@ -11,11 +11,12 @@ import argparse
 import importlib
 import sys
 
-from rlplay.cli.flags import add_budget_flags, add_run_flags, add_setting_flags
+from rlplay.cli.flags import add_agent_commands, add_budget_flags, add_run_flags, add_setting_flags
 
 # command -> its module in this package (each has ``run(args) -> exit status``)
 COMMANDS = {"play": "play", "edit": "edit", "train": "train", "sweep": "sweep", "serve": "serve",
-            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check"}
+            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check",
+            "algos": "algos", "new-agent": "new_agent", "grade": "grade"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -92,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
         "or with no argument a new small world."))
     edit.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: a new world)")
 
+    add_agent_commands(sub)
     sub.add_parser("scenes", help="list the bundled scenes")
     check = sub.add_parser("check", help="validate scene files")
     check.add_argument("scenes", nargs="+", metavar="SCENE")

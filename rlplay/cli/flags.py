@@ -16,9 +16,29 @@ HYPER_FLAGS = ("epsilon", "gamma", "alpha", "lr")
 
 def add_run_flags(p: argparse.ArgumentParser) -> None:
     """One run: --algo, --seed and the settings."""
-    p.add_argument("--algo", metavar="NAME", help="algorithm (default: the scene's preset)")
+    p.add_argument("--algo", metavar="NAME", help="algorithm: a name (rlplay algos), FILE.py:Class or module:Class (default: the scene's preset)")
     p.add_argument("--seed", type=int, metavar="N", help="random seed (default: the scene's)")
     add_setting_flags(p)
+
+
+def add_agent_commands(sub: Any) -> None:
+    """``algos``, ``new-agent`` and ``grade``: the commands for writing an agent of your own."""
+    from rlplay.core.agents.skeletons import KINDS
+    from rlplay.core.grade import REFERENCES
+
+    algos = sub.add_parser("algos", help="list every algorithm: built-in, plugin or file, with its update rule")
+    algos.add_argument("names", nargs="*", metavar="FILE.py:Class", help="agents of your own to list too")
+    new = sub.add_parser("new-agent", help="write a commented agent to start from (it runs as written)")
+    new.add_argument("kind", choices=KINDS, help="tabular: TD control on a Q-table; deep: a Q-network on torch")
+    new.add_argument("file", metavar="FILE.py")
+    new.add_argument("--force", action="store_true", help="write over FILE.py if it exists")
+    grade = sub.add_parser("grade", help="check an agent of your own against a reference algorithm", description=(
+        "Run an agent through exact checks against the reference algorithm (updates on fixed "
+        "transitions, exploration rate, optimal policy on cliff and FrozenLake, same seed, save and "
+        "load). Exit 0 if every check passes, 1 otherwise."))
+    grade.add_argument("agent", metavar="FILE.py:Class", help="the agent to grade (or any algorithm name)")
+    grade.add_argument("--as", dest="reference", required=True, choices=REFERENCES, help="the algorithm it should be")
+    grade.add_argument("--seed", type=int, default=0, metavar="N", help="the seed the policy checks train on (default: 0)")
 
 
 def add_setting_flags(p: argparse.ArgumentParser, lists: bool = False) -> None:

@@ -100,3 +100,10 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, error: type[RlplayE
         if isinstance(exc, OSError):
             raise error(f"{path}: cannot write ({exc.strerror or exc})") from None
         raise
+
+
+def refuse_agent_code(algo: str) -> str | None:
+    """Why an algorithm naming code (``FILE.py:Class``, ``module:Class``) may not be used here, or None."""
+    if ":" in algo and served_root() is not None:
+        return f"{algo!r} names code to import; refused when served: expected a built-in algorithm such as q-learning"
+    return None

@@ -21,10 +21,12 @@ from rlplay.core.errors import RlplayError
 from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.run.session import Session
-from rlplay.core.world.fit import fits
 from rlplay.core.world.scenes import Scene, bundled_names, load_scene
-from rlplay.tui.engine import Engine, Job
+from rlplay.core.run.user_code import AgentRaised
+from rlplay.tui.agent_watch import AgentWatcher, fits_quietly
+from rlplay.tui.engine import RELOAD, Engine, Job
 from rlplay.tui.keys import CommandScreen
+from rlplay.tui.widgets.error_panel import clear_agent_error, show_agent_error
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
@@ -97,6 +99,8 @@ class RlplayApp(App):
 
     def on_mount(self) -> None:
         self.run_worker(self._engine_loop, thread=True, name="engine", group="engine", exit_on_error=False)
+        self.agent_watch = AgentWatcher(self)
+        self.agent_watch.follow(self.session.algo)
         self._titles()
         self.find_optimum()
         if self.draft is not None:
@@ -281,8 +285,9 @@ class RlplayApp(App):
     def algorithms_for(self, scene: Scene) -> list[str]:
         """Every algorithm that fits the scene (cached: the check may build a gym env)."""
         if scene.source not in self._fits:
-            self._fits[scene.source] = [a for a in agents.ALGORITHMS if fits(a, scene)]
-        return self._fits[scene.source]
+            self._fits[scene.source] = [a for a in agents.names() if fits_quietly(a, scene)]
+        mine = self.session.algo  # a file or module agent is listed while it is the one in use
+        return self._fits[scene.source] + ([mine] if mine not in self._fits[scene.source] else [])
 
     # --- dialogs ---------------------------------------------------------------------------
     def typed(self, text: str, confine: Callable[[str], str] = typed_path) -> str | None:
@@ -296,6 +301,9 @@ class RlplayApp(App):
     def ask_save(self) -> None:
         default = self.last_path or f"{self.session.scene.name}-{self.session.algo}.rlplay"
         self.push_screen(PathPrompt("Save the agent to", default), lambda p: p and self.save(p))
+
+    def ask_agent_file(self) -> None:
+        self.push_screen(PathPrompt("Your agent (FILE.py:Class)", "my_agent.py:MyAgent"), lambda p: p and self.switch_algorithm(p))
 
     def ask_load(self) -> None:
         default = self.last_path or f"{self.session.scene.name}-{self.session.algo}.rlplay"
@@ -327,6 +335,11 @@ class RlplayApp(App):
     # --- what the engine reports -----------------------------------------------------------
     def on_engine_error(self, message: EngineError) -> None:
         error = message.error
+        if isinstance(error, AgentRaised):  # the agent's own code: its traceback in a panel, paused
+            self.engine.pause()
+            show_agent_error(self, error)
+            self.notify(str(error), title="Your agent raised", severity="error", timeout=6)
+            return
         text = str(error) if isinstance(error, RlplayError) else f"{type(error).__name__}: {error}"
         title = "Could not do that" if message.job.kind == "call" else "Training stopped"
         self.notify(text, title=title, severity="error", timeout=8)
@@ -350,13 +363,20 @@ class RlplayApp(App):
             await main.recompose()
             main.poll(force=True)
         self.shown_session = message.session
+        self.agent_watch.follow(message.session.algo)
+        clear_agent_error(self)
         if message.job.label:
             self.notify(message.job.label, timeout=3)
 
-    def on_job_done(self, message: JobDone) -> None:
+    async def on_job_done(self, message: JobDone) -> None:
         job = message.job
         if job.kind == "call" and not job.failed and isinstance(job.result, str):
             self.notify(job.result, timeout=4)
+        if not job.failed and self.session.failed is None:
+            clear_agent_error(self)  # the step it raised in is done now
+        main = self.main
+        if job.label == RELOAD and not job.failed and main is not None:
+            await main.recompose()  # the panel's fields from the new Config
         self._poll()
 
     # --- tests and benchmarks --------------------------------------------------------------

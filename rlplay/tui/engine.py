@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 from rlplay.core.run.session import Session
 
+RELOAD = "reload agent"  # the label of the job reload_agent submits
 FAIR_PERIOD = 0.010  # seconds of training between two naps
 FAIR_NAP = 0.0002  # seconds the trainer lets go of the GIL at each nap
 
@@ -71,6 +72,14 @@ class Engine:
     def submit(self, job: Job) -> Job:
         self._jobs.put(job)
         return job
+
+    def reload_agent(self) -> Job:
+        """The agent's class again from its file, between two steps (training paused first); the
+        job's result is the note to show (``rlplay.core.run.user_code.reload_agent``)."""
+        from rlplay.core.run.user_code import reload_agent
+
+        self.pause()
+        return self.submit(Job("call", call=reload_agent, label=RELOAD))
 
     def pause(self) -> None:
         """Stop training and hand episodes: the running one, and any still queued."""

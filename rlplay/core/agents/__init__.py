@@ -2,18 +2,21 @@
 
 Modules are imported only when an algorithm is used, and deep-agent modules import torch only
 when an agent is built: listing, validating and tabular training never pay for torch.
+
+A name is a built-in (``ALGORITHMS``), an installed plugin (entry-point group ``rlplay.agents``),
+``PATH.py:ClassName`` or ``package.module:ClassName``: :func:`require` resolves them all
+(:mod:`rlplay.core.agents.loading`), and says in one line why a name cannot be used.
 """
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
-from rlplay.core.errors import RlplayError
 from rlplay.core.params import build_config
 
-__all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "make_config", "require"]
+__all__ = ["ALGORITHMS", "Agent", "AgentView", "Transition", "Update", "World", "agent_class", "require",
+           "names", "origin", "make_config"]
 
 ALGORITHMS: dict[str, str] = {
     "q-learning": "rlplay.core.agents.q_learning:QLearning",
@@ -49,15 +52,35 @@ _available_deep()
 
 
 def require(algo: str) -> str:
-    """``algo``, if it names an algorithm; RlplayError listing the algorithms otherwise."""
-    if algo not in ALGORITHMS:
-        raise RlplayError(f"unknown algorithm {algo!r}; expected one of {', '.join(ALGORITHMS)}")
+    """``algo``, if it names an algorithm that loads; RlplayError (one line: the file or the
+    known names, and what is wrong) otherwise."""
+    agent_class(algo)
     return algo
 
 
 def agent_class(algo: str) -> type[Agent]:
-    module, _, cls = ALGORITHMS[algo].partition(":")
-    return getattr(importlib.import_module(module), cls)
+    """The class ``algo`` names (see :mod:`rlplay.core.agents.loading`)."""
+    from rlplay.core.agents import loading
+
+    return loading.load(algo, ALGORITHMS)
+
+
+def names() -> list[str]:
+    """Every algorithm name there is without naming a file: built-ins, then plugins."""
+    from rlplay.core.agents import loading
+
+    return [*ALGORITHMS, *(n for n in loading.plugins() if n not in ALGORITHMS)]
+
+
+def origin(algo: str) -> str:
+    """Where ``algo`` comes from: "built-in", "plugin module:Class", or its file or module."""
+    from rlplay.core.agents import loading
+
+    if algo in ALGORITHMS:
+        return "built-in"
+    if not loading.is_code(algo):
+        return f"plugin {loading.plugins().get(algo, '?')}"
+    return f"file {loading.file_path(algo)}" if loading.is_file(algo) else f"module {algo.rpartition(':')[0]}"
 
 
 def make_config(algo: str, params: dict[str, Any], prefix: str = "") -> Any:

@@ -64,8 +64,7 @@ def against(session: Session, algo: str, settings: str, seeds: str) -> list[Cont
     from rlplay.core import agents
 
     mine = tuple((name, f"--set {name}", value) for name, value in session.params.items())
-    shared = {name: value for name, value in session.params.items()
-              if name in specs(agents.agent_class(algo).Config)} if algo in agents.ALGORITHMS else {}
+    shared = {name: value for name, value in session.params.items() if name in specs(agents.agent_class(algo).Config)}
     typed = []
     for item in settings.replace(",", " ").split():
         name, value = parse_assignment(item, where=f"settings: {item!r}", example="alpha=0.1")

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from rlplay.core.errors import AgentFileError
+from rlplay.core.errors import AgentFileError, RlplayError
 from rlplay.core.paths import write_atomic
 
 FORMAT = "rlplay-agent"
@@ -72,3 +72,37 @@ def read_agent_file(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
     except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError, RuntimeError, pickle.UnpicklingError) as exc:
         raise AgentFileError(f"{path}: corrupt or not an rlplay agent file ({exc.__class__.__name__})") from None
     return meta, state
+
+
+def load_session(cls: Any, path: str, algo: str | None = None) -> Any:
+    """``Session.load``: a ``cls`` session around the agent saved at ``path`` (AgentFileError for
+    anything that is not one; the class of a file agent that is gone: one line saying so)."""
+    from rlplay.core import agents
+    from rlplay.core.agents import loading
+    from rlplay.core.params import specs
+    from rlplay.core.world.scenes import parse_scene
+
+    if algo is not None:
+        agents.require(algo)
+    meta, state = read_agent_file(path)
+    try:
+        info = meta["scene"]
+        scene = parse_scene(info["text"], source=f"{path} (scene {info['name']})", name=info["name"])
+        if algo is not None and algo != meta["algo"]:
+            session = cls(scene, algo=algo, params={k: v for k, v in meta["hyperparameters"].items()
+                                                    if k in specs(agents.agent_class(algo).Config)}, seed=meta["seed"])
+            session.agent.load_state_dict(state)
+            session.publish()
+            return session
+        session = cls(scene, algo=loading.saved_algo(meta, path), params=meta["hyperparameters"], seed=meta["seed"])
+        session.params = dict(meta.get("params", meta["hyperparameters"]))
+        session.agent.load_state_dict(state)
+        session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
+    except AgentFileError:
+        raise
+    except RlplayError as exc:
+        raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
+    except (KeyError, TypeError, ValueError) as exc:
+        raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
+    session.publish()
+    return session

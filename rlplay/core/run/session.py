@@ -17,17 +17,19 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from rlplay.core import agents
-from rlplay.core.agents.base import Agent, Transition, World
+from rlplay.core.agents import loading
+from rlplay.core.agents.base import Agent, Transition, Update, World
 from rlplay.core.envs import make_env, step_limit
-from rlplay.core.errors import AgentFileError, RlplayError
+from rlplay.core.errors import RlplayError
 from rlplay.core.optimum import Optimum, Report, Reporter, for_env
 from rlplay.core.params import specs, with_value
-from rlplay.core.run.agent_file import read_agent_file, write_agent_file
+from rlplay.core.run.agent_file import load_session, write_agent_file
 from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed, eval_plan
 from rlplay.core.run.greedy import EVAL_CAP, play_greedy
 from rlplay.core.run.metrics import EpisodeRecord, RunStats
 from rlplay.core.run.snapshot import Snapshot, StepResult, frozen
-from rlplay.core.world.scenes import Scene, parse_scene
+from rlplay.core.run.user_code import Failure, raised, retry
+from rlplay.core.world.scenes import Scene
 
 TRAIL_LENGTH = 400
 
@@ -64,7 +66,9 @@ class Session:
         )
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
-        self.agent: Agent = cls(self.world, config, seed=int(agent_seed))
+        self.agent_seed = int(agent_seed)  # a reloaded agent class starts from the same seed
+        self.agent: Agent = cls(self.world, config, seed=self.agent_seed)
+        self.failed: Failure | None = None  # the step the agent's code raised in, to retry (user_code.retry)
         self._tracks_trail = self.world.n_states is not None  # discrete states: keep the episode's trail
         self._env_seed = int(env_seed)
         self.stats = RunStats()
@@ -93,14 +97,17 @@ class Session:
         if self._tracks_trail:
             self.trail.append(int(self.obs))
 
-    def _finish_episode(self, terminated: bool) -> EpisodeRecord:
+    def _finish_episode(self, t: Transition, update: Update) -> EpisodeRecord:
         record = EpisodeRecord(
             episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
-            epsilon=self.agent.epsilon, steps=self.total_steps, terminated=terminated,
+            epsilon=self.agent.epsilon, steps=self.total_steps, terminated=t.terminated,
             loss=self._loss_sum / self._loss_n if self._loss_n else None,
         )
         self.stats.add(record)
-        self.agent.end_episode()
+        try:
+            self.agent.end_episode()
+        except Exception as exc:
+            raise raised(self, "end_episode", exc, t, update, record)
         self._start_episode()
         return record
 
@@ -111,26 +118,34 @@ class Session:
             self._apply_pending()
         if self.evaluations.due(self.total_steps):  # one a pause cut short
             self.evaluate_now()
-        result = self._step()
+        result = (self.failed and retry(self)) or self._step()
         if self.evaluations.due(self.total_steps):
             self.evaluate_now()
         self.snapshot = self._make_snapshot(result)
         return result
 
     def _step(self) -> StepResult:
-        obs = self.obs
-        action = self.agent.act(obs)
-        next_obs, reward, terminated, truncated, _ = self.env.step(action)
-        t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
-        update = self.agent.learn(t)
+        obs, action, t = self.obs, None, None
+        try:  # free until something raises (3.11): the agent's own errors are caught at no cost
+            action = self.agent.act(obs)
+            next_obs, reward, terminated, truncated, _ = self.env.step(action)
+            t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
+            update = self.agent.learn(t)
+        except Exception as exc:  # the env's errors (action set, no transition yet) are not the agent's
+            raise raised(self, "act" if action is None else "learn" if t is not None else None, exc, t)
+        return self._learned(t, update)
+
+    def _learned(self, t: Transition, update: Update) -> StepResult:
+        """The rest of a step, once the agent has learned from ``t``."""
+        next_obs = t.next_obs
         if update.loss is not None:
             self._loss_sum += update.loss
             self._loss_n += 1
         self.total_steps += 1
         self.episode_steps += 1
         self.episode_return += t.reward
-        if terminated or truncated:
-            return StepResult(t, update, self._finish_episode(t.terminated))
+        if t.terminated or t.truncated:
+            return StepResult(t, update, self._finish_episode(t, update))
         self.obs = next_obs
         if self._tracks_trail:
             self.trail.append(int(next_obs))
@@ -163,6 +178,8 @@ class Session:
                     on_eval(record)
 
         evaluate_if_due()  # one a pause cut short runs first, at the step it was due
+        if self.failed is not None:  # the step the agent's code raised in, before any other
+            retry(self)
         while not should_stop() and not evals.stop_now:
             chunk = 1 if rate else 64
             if evals.next_at is not None:  # end the chunk on the step an evaluation is due
@@ -293,7 +310,10 @@ class Session:
         self._version += 1
         stats = self.stats
         watch = self.watch if watched else None
-        view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))
+        try:
+            view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))
+        except Exception as exc:
+            raise raised(self, "view", exc)
         for array in (view.q_table, view.values, view.greedy, view.policy):
             if array is not None:
                 array.flags.writeable = False  # agents hand out copies; readers must not edit them
@@ -355,7 +375,7 @@ class Session:
         state = evals.best_state if use_best else self.agent.state_dict()
         episodes, steps = evals.best_counters if use_best else (self.stats.episodes, self.total_steps)
         meta = {
-            "algo": self.algo, "seed": self.seed, "hyperparameters": self.agent.hyperparameters(), "params": self.params,
+            **loading.recorded(self.algo), "seed": self.seed, "hyperparameters": self.agent.hyperparameters(), "params": self.params,
             "scene": {"name": self.scene.name, "source": self.scene.source, "text": self.scene.text},
             "counters": {"episodes": episodes, "steps": steps},
         }
@@ -368,25 +388,4 @@ class Session:
         ``algo``: another algorithm, started fresh on the saved scene and given the saved state
         (``policy-evaluation`` evaluates the saved agent's greedy policy).
         """
-        if algo is not None:
-            agents.require(algo)
-        meta, state = read_agent_file(path)
-        try:
-            info = meta["scene"]
-            scene = parse_scene(info["text"], source=f"{path} (scene {info['name']})", name=info["name"])
-            if algo is not None and algo != meta["algo"]:
-                session = cls(scene, algo=algo, params={k: v for k, v in meta["hyperparameters"].items()
-                                                        if k in specs(agents.agent_class(algo).Config)}, seed=meta["seed"])
-                session.agent.load_state_dict(state)
-                session.publish()
-                return session
-            session = cls(scene, algo=meta["algo"], params=meta["hyperparameters"], seed=meta["seed"])
-            session.params = dict(meta.get("params", meta["hyperparameters"]))
-            session.agent.load_state_dict(state)
-            session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
-        except RlplayError as exc:
-            raise AgentFileError(f"{path}: the saved agent does not load: {exc}") from None
-        except (KeyError, TypeError, ValueError) as exc:
-            raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
-        session.publish()
-        return session
+        return load_session(cls, path, algo)

@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping
 
+from rlplay.core.agents import loading
 from rlplay.core.errors import DivergenceError, HyperparameterError, RlplayError
 from rlplay.core.optimum import compare_agent
 from rlplay.core.run.evaluation import EvalPlan, EvalRecord, eval_plan
@@ -44,6 +45,18 @@ class RunSpec:
     stop_on_solved: bool | None = None
     keep_best: bool | None = None
     labels: Mapping[str, Any] = field(default_factory=dict)  # a sweep's grid point, for reports
+    # An agent file's (path, text), read where the run was asked for: workers and Ray nodes run
+    # this text, never a file of their own (see rlplay.core.agents.loading). Filled in by itself.
+    agent_code: tuple[tuple[str, str], ...] = ()
+
+    def __post_init__(self) -> None:
+        text = self.scene_text.text
+        named = self.algo or (_scene_algo(text) if ".py:" in text else None)
+        if named and loading.is_file(named) and not any(path == loading.file_path(named) for path, _ in self.agent_code):
+            try:
+                object.__setattr__(self, "agent_code", loading.sources(named))
+            except RlplayError:
+                pass  # a missing file: check() says so, in its own words
 
     @classmethod
     def from_scene(cls, ref: str | Scene, **fields: Any) -> "RunSpec":
@@ -67,6 +80,7 @@ class RunSpec:
 
         scene = scene or self.scene()
         algo = self.algo or scene.algo
+        loading.provide(self.agent_code)
         try:
             agents.require(algo)
         except RlplayError as exc:
@@ -124,6 +138,16 @@ class RunSpec:
             raise RlplayError(f"{scene.source}: {exc}") from None
         session.set_eval_plan(self.plan(scene))
         return session
+
+
+def _scene_algo(text: str) -> str | None:
+    import tomllib
+
+    try:
+        algo = tomllib.loads(text).get("agent", {}).get("algo")
+    except (tomllib.TOMLDecodeError, AttributeError):
+        return None
+    return algo if isinstance(algo, str) else None
 
 
 def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str | None = None,

@@ -350,6 +350,7 @@ class MainScreen(CommandScreen):
             yield SystemCommand(f"Scene: {name}", f"Open the bundled scene {name}", partial(app.switch_scene, name))
         for algo in app.algorithms_for(app.engine.session.scene):
             yield SystemCommand(f"Algorithm: {algo}", f"Switch to {algo}", partial(app.switch_algorithm, algo))
+        yield SystemCommand("Agent from a file", "Your own agent class: FILE.py:Class or module:Class", app.ask_agent_file)
 
     def help_line(self, binding: Binding) -> tuple[str, str]:
         key, what = super().help_line(binding)

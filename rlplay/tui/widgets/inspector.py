@@ -26,7 +26,7 @@ class StepInspector(Widget):
             self._step = step
             self.refresh(layout=True)
 
-    def _action(self, a: int | None) -> str:
+    def action_label(self, a: int | None) -> str:
         if a is None:
             return "–"
         return self.action_names[a] if 0 <= a < len(self.action_names) else str(a)
@@ -37,10 +37,10 @@ class StepInspector(Widget):
             return Text("press n to take one step by hand and see its update", style="dim")
         t, u = step.transition, step.update
         text = Text(no_wrap=True, overflow="ellipsis")
-        parts = [("s ", self.state_label(t.obs)), ("a ", self._action(t.action)), ("r ", fmt(t.reward)),
+        parts = [("s ", self.state_label(t.obs)), ("a ", self.action_label(t.action)), ("r ", fmt(t.reward)),
                  ("s′ ", self.state_label(t.next_obs))]
         if u.next_action is not None:
-            parts.append(("a′ ", self._action(u.next_action)))
+            parts.append(("a′ ", self.action_label(u.next_action)))
         # Long state labels (CartPole's four numbers): a new line between two parts, never inside one.
         column = 0
         for i, (name, value) in enumerate(parts):
