@@ -12,7 +12,7 @@ def run(args: argparse.Namespace) -> int:
     rows = []
     for name in [*agents.names(), *args.names]:
         try:
-            cls = agents.require(name)
+            cls = agents.agent_class(name)
         except RlplayError as exc:
             if name in args.names:  # asked for by name: say why not, as every command does
                 raise

@@ -68,7 +68,7 @@ def test_a_copy_of_q_learning_gives_the_same_metrics_byte_for_byte(tmp_path):
 def test_module_names_resolve_as_files_do(tmp_path, monkeypatch):
     copy_of_q_learning(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
-    assert agents.require("my_q:MyQ").__name__ == "MyQ"
+    assert agents.agent_class("my_q:MyQ").__name__ == "MyQ"
     assert agents.origin("my_q:MyQ") == "module my_q"
 
 

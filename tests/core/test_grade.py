@@ -17,7 +17,7 @@ MY_Q = os.path.join(AGENTS, "my_q.py") + ":MyQ"
 
 
 def fixed_checks(name: str, reference: str) -> dict[str, bool]:
-    cls = agents.require(name)
+    cls = agents.agent_class(name)
     checks = td_checks(cls, reference) + [epsilon_check(cls)]
     return {c.name.split(":")[0]: c.passed for c in checks}
 
@@ -48,14 +48,14 @@ def test_a_sarsa_graded_as_q_learning_fails_the_bootstrap_check():
 
 @pytest.mark.parametrize("algo", ["value-iteration", "policy-evaluation"])
 def test_model_based_built_ins_pass_the_sweep_checks_and_the_other_one_fails(algo):
-    assert all(c.passed for c in sweep_checks(agents.require(algo), algo))
+    assert all(c.passed for c in sweep_checks(agents.agent_class(algo), algo))
     other = "policy-evaluation" if algo == "value-iteration" else "value-iteration"
-    assert not sweep_checks(agents.require(algo), other)[0].passed
+    assert not sweep_checks(agents.agent_class(algo), other)[0].passed
 
 
 def test_monte_carlo_passes_its_return_checks_and_q_learning_does_not():
-    assert all(c.passed for c in monte_carlo_checks(agents.require("monte-carlo")))
-    assert not any(c.passed for c in monte_carlo_checks(agents.require("q-learning")))
+    assert all(c.passed for c in monte_carlo_checks(agents.agent_class("monte-carlo")))
+    assert not any(c.passed for c in monte_carlo_checks(agents.agent_class("q-learning")))
 
 
 @pytest.mark.slow

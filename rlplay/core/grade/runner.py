@@ -12,7 +12,7 @@ from rlplay.core.grade.trained import TRAINING, policy_check, same_seed_check, s
 def grade(name: str, reference: str, seed: int = 0) -> list[Check]:
     """Run ``name`` (any algorithm name: a file, a module, a built-in) through ``reference``'s checks.
     RlplayError (one line) if ``name`` cannot be loaded at all."""
-    cls = agents.require(name)
+    cls = agents.agent_class(name)
     if reference in TARGETS:
         checks = td_checks(cls, reference) + [epsilon_check(cls)]
     elif reference == "monte-carlo":
