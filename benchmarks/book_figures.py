@@ -8,6 +8,9 @@
     many of the 200 decision states its greedy policy gets right against the exact optimum
     (dynamic programming, tests/support/blackjack_dp.py) and its exact expected return against the optimum's.
 
+  * Chapters 9, 10, 13 (benchmarks/book/ch09_*.py, ch10_*.py, ch13_*.py): --only ch09,ch10,ch13,
+    each with its own defaults (run a chapter's file for its options).
+
     python benchmarks/book_figures.py [--seeds 30] [--only dyna,lambda,blackjack] [--blackjack-episodes 200000]
 """
 
@@ -28,6 +31,9 @@ from rlplay.core.world.scenes import load_scene
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "support"))
 import blackjack_dp  # noqa: E402
+from book import ch09_random_walk, ch10_mountain_car, ch13_short_corridor  # noqa: E402
+
+CHAPTERS = {"ch09": (ch09_random_walk.run, 3), "ch10": (ch10_mountain_car.run, 3), "ch13": (ch13_short_corridor.run, 20)}  # seeds each
 
 SHORTEST_MAZE = 44
 
@@ -113,6 +119,9 @@ def main() -> None:
         traces_against_one_step(seeds[:20])
     if "blackjack" in parts:
         blackjack(seeds[:args.blackjack_seeds], args.blackjack_episodes)
+    for name, (chapter, n_seeds) in CHAPTERS.items():
+        if name in parts:
+            chapter(seeds[:n_seeds])
 
 
 if __name__ == "__main__":

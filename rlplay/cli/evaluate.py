@@ -21,5 +21,5 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(summary))
     else:
         print(f"{session.scene.name} · {session.algo} · trained {session.stats.episodes:,} episodes, {session.total_steps:,} steps")
-        print(f"greedy evaluation ({len(returns)} episodes): mean return {mean:.2f}" if returns else "no evaluation episodes")
+        print(f"{session.scene.evaluation} evaluation ({len(returns)} episodes): mean return {mean:.2f}" if returns else "no evaluation episodes")
     return 0

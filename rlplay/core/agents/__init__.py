@@ -26,6 +26,11 @@ ALGORITHMS: dict[str, str] = {
     "q-lambda": "rlplay.core.agents.q_lambda:QLambda",
     "dyna-q": "rlplay.core.agents.dyna_q:DynaQ",
     "monte-carlo": "rlplay.core.agents.monte_carlo:MonteCarlo",
+    "semi-gradient-sarsa": "rlplay.core.agents.semi_gradient_sarsa:SemiGradientSarsa",
+    "n-step-semi-gradient-sarsa": "rlplay.core.agents.nstep_semi_gradient_sarsa:NStepSemiGradientSarsa",
+    "gradient-mc": "rlplay.core.agents.gradient_mc:GradientMonteCarlo",
+    "semi-gradient-td": "rlplay.core.agents.semi_gradient_td:SemiGradientTD",
+    "reinforce-linear": "rlplay.core.agents.linear_reinforce:LinearReinforce",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

@@ -57,6 +57,7 @@ class World:
     action_space: gym.spaces.Discrete
     action_names: tuple[str, ...]
     model: Model | None = None  # P[s][a] = [(p, s', r, terminated), ...]
+    bounds: tuple[tuple[float, ...], tuple[float, ...]] | None = None  # the scene's box for a Box observation (tile coding)
 
     @property
     def n_actions(self) -> int:
@@ -78,6 +79,8 @@ class AgentView:
     greedy: np.ndarray | None = None  # greedy action per state (grids)
     policy: np.ndarray | None = None  # π(a|s), states × actions (DP agents): arrows for every action with π > 0
     stats: Mapping[str, Any] = field(default_factory=dict)  # loss, replay fill, sweeps, ...
+    surface: np.ndarray | None = None  # a value over a 2-D observation's box (Mountain Car's cost-to-go), fixed size
+    surface_bounds: tuple[tuple[float, ...], tuple[float, ...]] | None = None  # that box: (low, high)
 
 
 class Agent(ABC):
@@ -85,6 +88,7 @@ class Agent(ABC):
     Config: ClassVar[type]  # its hyperparameter dataclass
     tabular: ClassVar[bool] = True  # needs a discrete observation space (continuous ones get discretised)
     needs_model: ClassVar[bool] = False  # needs the transition model P (value iteration)
+    needs_box: ClassVar[bool] = False  # needs a continuous (Box) observation (tile coding)
     summary: ClassVar[str] = ""
     # The update in one line of plain text, shown with the algorithm so the inspector's numbers
     # (target, TD error, loss) have a meaning; every registered agent sets it.
@@ -103,6 +107,11 @@ class Agent(ABC):
     @abstractmethod
     def greedy(self, obs: Any) -> int:
         """The best action by the agent's current estimate (ε = 0)."""
+
+    def sample(self, obs: Any, rng: np.random.Generator) -> int:
+        """An action drawn from the agent's own policy with ``rng`` (a scene's sampled evaluation,
+        for a stochastic optimum); agents without a stochastic policy act greedily."""
+        return self.greedy(obs)
 
     def greedy_batch(self, observations: list[Any]) -> list[int]:
         """``greedy`` for several observations at once (deep agents: one forward pass for all)."""

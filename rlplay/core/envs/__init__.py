@@ -13,12 +13,20 @@ from rlplay.core.world.scenes import GridSpec, Scene
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
 ENV_ID = "rlplay/GridWorld-v0"
+# The book's small worlds that are not grids, by gymnasium id (their modules load only when made).
+BOOK_ENVS = {
+    "rlplay/RandomWalk1000-v0": "rlplay.core.envs.random_walk_1000:RandomWalk1000",
+    "rlplay/ShortCorridor-v0": "rlplay.core.envs.short_corridor:ShortCorridor",
+}
 
 
 def register() -> None:
-    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` work."""
+    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` and the book's worlds work."""
     if ENV_ID not in gym.registry:
         gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")
+    for env_id, entry_point in BOOK_ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point)
 
 
 def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+import numpy as np
+
 from rlplay.core.agents.base import Agent
 from rlplay.core.envs import step_limit
 
@@ -15,10 +17,14 @@ EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit o
 
 
 def play_greedy(agent: Agent, new_env: Callable[[], Any], seeds: list[int],
-                stop: Callable[[], bool]) -> list[float] | None:
+                stop: Callable[[], bool], sampled: bool = False) -> list[float] | None:
     """The return of one greedy episode per seed, each capped at the env's step limit (else
-    :data:`EVAL_CAP`); None if ``stop`` said so first (checked every episode, or every lockstep)."""
-    if type(agent).greedy_batch is not Agent.greedy_batch:
+    :data:`EVAL_CAP`); None if ``stop`` said so first (checked every episode, or every lockstep).
+
+    ``sampled`` (a scene whose optimum is stochastic: ``evaluation = "sampled"``): act by the
+    policy's own draws instead, from a stream of each episode's seed, so the same episode draws
+    the same and training's stream is never touched."""
+    if type(agent).greedy_batch is not Agent.greedy_batch and not sampled:
         return _in_lockstep(agent, new_env, seeds, stop)
     env = new_env()
     cap = step_limit(env) or EVAL_CAP
@@ -28,6 +34,9 @@ def play_greedy(agent: Agent, new_env: Callable[[], Any], seeds: list[int],
         for episode_seed in seeds:
             if stop():
                 return None
+            if sampled:
+                draws = np.random.default_rng([episode_seed, 2])
+                greedy = lambda obs: agent.sample(obs, draws)  # noqa: E731
             obs, _ = env.reset(seed=episode_seed)
             total = 0.0
             for _ in range(cap):

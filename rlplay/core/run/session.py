@@ -60,7 +60,7 @@ class Session:
             observation_space=self.env.observation_space,
             action_space=self.env.action_space,
             action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
-            model=getattr(unwrapped, "P", None),
+            model=getattr(unwrapped, "P", None), bounds=scene.box,
         )
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
@@ -231,7 +231,7 @@ class Session:
         the checkpoints while training never share an episode with each other or with training.
         """
         seeds = [seed + i if seed is not None else episode_seed(self.seed, stream, i) for i in range(first, first + episodes)]
-        return play_greedy(self.agent, self._eval_env, seeds, lambda: False) or []  # never stopped: always a list
+        return play_greedy(self.agent, self._eval_env, seeds, lambda: False, self.scene.evaluation == "sampled") or []  # never stopped: always a list
 
     def _eval_env(self) -> Any:
         """A fresh env for greedy episodes, made as the training env was."""
@@ -246,7 +246,7 @@ class Session:
         evals = self.evaluations
         t0 = time.perf_counter()
         seeds = [episode_seed(self.seed, CHECKPOINT, i) for i in range(evals.episodes_played, evals.episodes_played + evals.plan.episodes)]
-        returns = play_greedy(self.agent, self._eval_env, seeds, stop)
+        returns = play_greedy(self.agent, self._eval_env, seeds, stop, self.scene.evaluation == "sampled")
         if returns is None:
             evals.seconds += time.perf_counter() - t0
             return None
@@ -294,7 +294,7 @@ class Session:
         stats = self.stats
         watch = self.watch if watched else None
         view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))
-        for array in (view.q_table, view.values, view.greedy, view.policy):
+        for array in (view.q_table, view.values, view.greedy, view.policy, view.surface):
             if array is not None:
                 array.flags.writeable = False  # agents hand out copies; readers must not edit them
         return Snapshot(

@@ -189,6 +189,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         "final_state": "best" if best else "last",  # what was saved and evaluated: the best evaluation's state or the last
         "hyperparameters": session.hyperparameters(), "interrupted": interrupted,
     }
+    if scene.evaluation != "greedy":  # said only where it is not the usual (the presets' summaries stay as they were)
+        summary["evaluation"] = scene.evaluation
     opt = session.optimum() if diverged is None else None
     if opt is not None:  # a world with a model: how close the greedy policy is to the best there is
         report = compare_agent(opt, session.agent)

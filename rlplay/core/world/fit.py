@@ -20,6 +20,8 @@ if TYPE_CHECKING:
 def fit_problem(algo: str, scene: Scene) -> str | None:
     """Why ``algo`` cannot run on ``scene``, or None if it can."""
     cls = agents.agent_class(algo)
+    if cls.needs_box and scene.is_grid:
+        return f"{algo} tiles a continuous observation; a grid world has none (try sarsa)"
     if scene.is_grid or not (cls.needs_model or not cls.tabular):
         return None
     import gymnasium
@@ -30,6 +32,8 @@ def fit_problem(algo: str, scene: Scene) -> str | None:
     env.close()
     if cls.needs_model and not has_model:
         return f"{algo} needs a transition model; {scene.env.id} has none (try q-learning or dqn)"
+    if cls.needs_box and not isinstance(space, gymnasium.spaces.Box):
+        return f"{algo} tiles a continuous observation; {scene.env.id} has a {type(space).__name__} (try sarsa)"
     if not cls.tabular and not isinstance(space, (gymnasium.spaces.Box, gymnasium.spaces.Discrete)):
         return f"{algo} needs a vector or discrete observation; {scene.env.id} has a {type(space).__name__} (try monte-carlo or q-learning)"
     return None

@@ -25,6 +25,7 @@ DIRECTIONS = {"up": (-1, 0), "right": (0, 1), "down": (1, 0), "left": (0, -1)}
 STEPS = {**DIRECTIONS, "up-right": (-1, 1), "down-right": (1, 1), "down-left": (1, -1), "up-left": (-1, -1), "stay": (0, 0)}
 KING = ("up", "up-right", "right", "down-right", "down", "down-left", "left", "up-left")
 MOVES = ("four", "king", "king+stay")
+EVALUATIONS = ("greedy", "sampled")  # sampled: where the best policy is stochastic (the aliased corridor)
 
 
 @dataclass(frozen=True)
@@ -96,10 +97,16 @@ class Scene:
     checkpoint_episodes: int | None = None  # episodes per such evaluation (default: eval_episodes)
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
+    evaluation: str = "greedy"  # how evaluation acts: "greedy", or "sampled" from the policy (a stochastic optimum)
 
     @property
     def is_grid(self) -> bool:
         return isinstance(self.env, GridSpec)
+
+    @property
+    def box(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:  # [env.discretise] low, high, if given
+        env = self.env
+        return (env.low, env.high) if isinstance(env, GymSpec) and env.low and env.high else None
 
 
 @dataclass(frozen=True)
@@ -182,7 +189,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     agent_table.pop("algo")
     train = r.get(data, "train", dict, default={})
     r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved", "eval_every", "checkpoint_episodes",
-                             "stop_on_solved", "keep_best"))
+                             "stop_on_solved", "keep_best", "evaluation"))
     scene = Scene(
         name=name, title=title, description=description, source=source, text=text, env=env,
         algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
@@ -194,6 +201,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         checkpoint_episodes=r.get(train, "checkpoint_episodes", int, prefix="train.", default=None, low=1),
         stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
         keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
+        evaluation=r.get(train, "evaluation", str, prefix="train.", default="greedy", choices=EVALUATIONS),
     )
     if scene.stop_on_solved and scene.solved is None:
         r.fail("train.stop_on_solved", "needs train.solved, the level an evaluation must reach")

@@ -28,6 +28,7 @@ from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
+from rlplay.tui.widgets.approx_views import approx_view
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import (
     AnsiView,
@@ -121,6 +122,8 @@ class MainScreen(CommandScreen):
                         yield grid
                     elif scene.env.id.startswith("CartPole"):
                         yield CartPoleView(id="cartpole")
+                    elif (drawing := approx_view(scene)) is not None:
+                        yield drawing
                     elif hasattr(env, "codec"):
                         yield TupleStateView(scene.env.id, env.codec, id="tuple-state")
                     elif (ansi := AnsiView.make(scene)) is not None:
@@ -199,7 +202,7 @@ class MainScreen(CommandScreen):
         self._follow_optimum(snap)
         for grid in self.query(GridView):
             grid.set_optimum(snap.optimum, snap.optimum_report)
-        for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state"):
+        for widget in self.query("#grid, #cartpole, #approx, #ansi, #observation, #tuple-state"):
             widget.show(snap)  # type: ignore[attr-defined]
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
         shown = dict(snap.hyperparameters)
