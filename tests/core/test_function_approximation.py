@@ -165,7 +165,7 @@ def test_tile_coded_agent_saves_and_loads(tmp_path):
 
 
 def test_tile_coding_refuses_worlds_without_a_continuous_observation():
-    from rlplay.core.agents import fit_problem
+    from rlplay.core.world.fit import fit_problem
 
     assert "grid world" in fit_problem("semi-gradient-sarsa", load_scene("cliff"))
     assert "Discrete" in fit_problem("n-step-semi-gradient-sarsa", load_scene("short-corridor"))
