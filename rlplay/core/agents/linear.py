@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 import gymnasium as gym
 import numpy as np
 
-from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
+from rlplay.core.agents.base import Agent, AgentView, Update, World
 from rlplay.core.approx.tiles import IHT, TileCoder, tile_coords
 from rlplay.core.params import hp
 
