@@ -112,7 +112,13 @@ def test_cartpole_dqn(snap_compare):
 def test_cartpole_ppo_update_in_the_inspector(snap_compare):
     # PPO with an 8-step rollout: the eighth hand step ends it, and the inspector shows the update
     # (epochs × minibatches, policy and value loss, entropy, approx KL, clip fraction).
-    app = make_app(CARTPOLE, algo="ppo", params={"n_steps": 8, "minibatch_size": 4})
+    # lr 3e-3, ten times PPO's default: at 3e-4 the update barely moves the policy, and its approx
+    # KL (≈ 8.5e-06, from (ρ − 1) − log ρ in float32: a difference of nearly equal numbers) came
+    # out 8.47e-06 on one CPU and 8.48e-06 on another. Here the KL is ≈ 0.0018, and every number on
+    # the screen stayed the same to its last shown digit with the initial weights nudged by 1e-6
+    # (several ulps), at least 100 times the nudge away from a digit change: a picture of the app,
+    # not of torch's last bits.
+    app = make_app(CARTPOLE, algo="ppo", params={"n_steps": 8, "minibatch_size": 4, "lr": 3e-3})
     assert snap_compare(app, terminal_size=WIDE, run_before=keys(*["n"] * 8))
 
 
