@@ -223,11 +223,15 @@ def test_expected_sarsa_averages_over_the_epsilon_greedy_policy():
 def test_sarsa_takes_the_next_action_its_update_used():
     session = Session(load_scene("cliff"), algo="sarsa", seed=0)
     previous = session.step()
+    checked = 0
     for _ in range(300):
         result = session.step()
-        if previous.episode is None and previous.update.next_action is not None:
+        if previous.episode is None:  # the episode went on: its update chose a', the action taken now
+            assert previous.update.next_action is not None
             assert result.transition.action == previous.update.next_action
+            checked += 1
         previous = result
+    assert checked > 250  # episode ends are few: nearly every step was checked
 
 
 def test_value_iteration_terminal_states_do_not_bootstrap():
