@@ -14,6 +14,9 @@ def train(*args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
 
 
+# slow: two deep trainings of thousands of steps per case, each in a process of its own (same seed,
+# same metrics in-process, on shorter runs: tests/core/test_deep_agents.py and test_ppo.py).
+@pytest.mark.slow
 @pytest.mark.parametrize(("scene", "steps"), [("cartpole", 1600), ("cartpole-reinforce", 3000), ("cartpole-a2c", 3000)])
 def test_same_seed_gives_byte_identical_metrics_files(tmp_path, scene, steps):
     files = []

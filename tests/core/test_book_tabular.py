@@ -174,6 +174,7 @@ def test_a_tuple_of_discrete_observations_is_one_index_and_back():
 
 
 # --- the book's results ------------------------------------------------------------------
+@pytest.mark.slow  # 3 settings × 8 seeds × 30 episodes
 def test_dyna_q_planning_reproduces_figure_8_2():
     scene = load_scene("dyna-maze")
     curves = {}
@@ -213,6 +214,7 @@ def greedy_steps_to_goal(session, cap):
     return None
 
 
+@pytest.mark.slow  # 2 algorithms × 5 seeds × up to 30 episodes, a greedy walk after each
 def test_sarsa_lambda_finds_the_shortest_path_in_far_fewer_episodes_than_one_step_sarsa():
     scene = load_scene("maze-lambda")
     seeds = range(5)
@@ -221,6 +223,7 @@ def test_sarsa_lambda_finds_the_shortest_path_in_far_fewer_episodes_than_one_ste
     assert traces[2] <= 25 and one_step[2] > 30, (traces, one_step)  # medians
 
 
+@pytest.mark.slow  # 30,000 episodes
 def test_monte_carlo_es_learns_blackjack_close_to_the_exact_optimum():
     optimum, best = blackjack_dp.optimal_policy(), blackjack_dp.expected_return(None)
     assert best == pytest.approx(-0.0431, abs=1e-4)
@@ -234,6 +237,7 @@ def test_monte_carlo_es_learns_blackjack_close_to_the_exact_optimum():
     assert all(policy((20, dealer, ace)) == blackjack_dp.STICK for dealer in range(1, 11) for ace in (0, 1))
 
 
+@pytest.mark.slow  # 8000 sampled games
 def test_the_blackjack_dp_is_gymnasiums_game():
     optimum = blackjack_dp.optimal_policy()
     # Figure 5.2: no usable ace, stick on 13-16 against 2-6 only, on 12 against 4-6; with one, 18 sticks against 2-8.

@@ -73,6 +73,7 @@ def test_epochs_and_minibatches_per_rollout_and_the_inspector_note():
     assert 0.0 <= stats["clip_fraction"] <= 1.0 and stats["approx_kl"] >= 0.0
 
 
+@pytest.mark.slow  # 10,000 steps of PPO
 def test_learns_cartpole_on_a_small_budget():
     session = Session(load_scene("cartpole-ppo"), seed=0)
     before = float(np.mean(session.evaluate(10)))
@@ -81,6 +82,7 @@ def test_learns_cartpole_on_a_small_budget():
     assert after >= 3 * before and after >= 150, (before, after)
 
 
+@pytest.mark.slow  # 4000 steps of PPO
 def test_learns_the_gridworld_optimum_one_hot():
     session = Session(load_scene("gridworld"), algo="ppo", params=GRID_PPO, seed=0)
     assert session.agent.codec.discrete and session.agent.codec.dim == session.world.n_states  # one-hot states

@@ -19,6 +19,10 @@ from rlplay.core.run.session import EVAL_CAP, Session
 from rlplay.core.world.scenes import bundled_names, load_scene
 
 GRID_SCENES = [name for name in bundled_names() if load_scene(name).is_grid]
+TD_SCENES = [name for name in GRID_SCENES if load_scene(name).algo != "value-iteration"]
+# A TD preset's line is found by training it on every seed of TD_SEEDS over its whole budget: slow.
+# A value-iteration preset's is one converged policy, valued exactly: quick.
+BY_PRESET = [pytest.param(name, marks=pytest.mark.slow) if name in TD_SCENES else name for name in GRID_SCENES]
 TD_SEEDS = range(5)
 TD_EVERY = 10  # episodes between exact looks at a TD preset's greedy policy
 PROBABILITY_TOLERANCE = 0.005  # a success rate's line may be rounded to two places
@@ -147,13 +151,13 @@ def test_every_grid_scene_draws_a_reference_line(name):
     assert load_scene(name).solved is not None
 
 
-@pytest.mark.parametrize("name", GRID_SCENES)
+@pytest.mark.parametrize("name", BY_PRESET)
 def test_the_line_is_what_the_preset_reaches(name):
     world = World(name)
     assert world.scene.solved == pytest.approx(preset_value(name), abs=world.tolerance)
 
 
-@pytest.mark.parametrize("name", GRID_SCENES)
+@pytest.mark.parametrize("name", BY_PRESET)
 def test_no_preset_beats_the_optimum(name):
     world = World(name)
     assert world.optimum() >= preset_value(name) - 1e-9
@@ -169,7 +173,7 @@ def test_no_preset_beats_the_optimum(name):
         assert world.value(stationary) == world.optimum()
 
 
-@pytest.mark.parametrize("name", GRID_SCENES)
+@pytest.mark.parametrize("name", BY_PRESET)
 def test_the_description_states_the_line_and_the_optimum(name):
     world = World(name)
     text = world.scene.description
@@ -179,13 +183,15 @@ def test_the_description_states_the_line_and_the_optimum(name):
         assert "best" in text
 
 
-@pytest.mark.parametrize("name", [n for n in GRID_SCENES if load_scene(n).algo != "value-iteration"])
+@pytest.mark.slow
+@pytest.mark.parametrize("name", TD_SCENES)
 def test_td_presets_reach_the_line_on_every_seed(name):
     world = World(name)
     for seed in TD_SEEDS:
         assert max(_td_greedy_values(name, seed)) >= world.scene.solved, (name, seed)
 
 
+@pytest.mark.slow  # value iteration three times over 64 states, 3000 sampled episodes
 def test_frozenlake8x8_value_iteration_falls_short_of_the_optimum():
     world = World("frozenlake8x8")
     assert world.horizon == 200
@@ -204,6 +210,7 @@ def test_frozenlake8x8_value_iteration_falls_short_of_the_optimum():
     assert abs(sampled - 0.863) < 4 * np.sqrt(0.863 * 0.137 / 3000), sampled
 
 
+@pytest.mark.slow  # Q-learning on 3 seeds over the preset's 500 episodes, valued exactly every 10
 def test_cliff_sarsa_line_is_the_safe_path_and_q_learning_finds_the_optimum():
     world = World("cliff")
     assert world.optimum() == -13.0  # one step up, eleven along the edge, one down

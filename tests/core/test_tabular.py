@@ -68,6 +68,7 @@ def test_expected_sarsa_learns_the_cliff(cliff_runs):
         assert late > early + 20.0
 
 
+@pytest.mark.slow  # 2 × 2000 sampled episodes
 def test_value_iteration_reaches_frozenlake_optimum():
     lake = load_scene("frozenlake")
     session = Session(lake, algo="value-iteration", seed=0)
