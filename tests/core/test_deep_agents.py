@@ -30,16 +30,32 @@ def grid_optimum(scene) -> float:
     return planner.evaluate(1)[0]
 
 
-@pytest.mark.parametrize(("algo", "params", "steps"), [("dqn", GRID_DQN, 4000), ("actor-critic", GRID_A2C, 6000)])
+# Which seed finds the optimum by a given step depends on the last bits of torch's float
+# arithmetic, and those differ between CPUs: one seed on one CPU proves little. So: five seeds,
+# at least four must find it, within a budget where nearly every seed has. Measured on one CPU
+# (AVX2) over 21 seeds for actor-critic (0 and 20 drawn at random) and 12 for DQN (0 and 11 of
+# them), the greedy return after training was the optimum on
+#   actor-critic: 18 of 21 at 6000 steps, 20 at 8000, all 21 at 10,000, 12,000 and 15,000;
+#   DQN:          10 of 12 at 4000 steps, all 12 at 6000 and 8000.
+GRID_SEEDS = range(5)
+GRID_QUORUM = 4
+
+
+@pytest.mark.slow  # five trainings of thousands of steps each
+@pytest.mark.parametrize(("algo", "params", "steps"), [("dqn", GRID_DQN, 6000), ("actor-critic", GRID_A2C, 10_000)])
 def test_learns_gridworld_optimum(algo, params, steps):
     scene = load_scene("gridworld")
     best = grid_optimum(scene)
-    session = Session(scene, algo=algo, params=params, seed=0)
-    assert session.evaluate(1)[0] < best  # the untrained network does not already know the way
-    session.run(steps=steps)
-    assert session.evaluate(1)[0] == best
+    returns = []
+    for seed in GRID_SEEDS:
+        session = Session(scene, algo=algo, params=params, seed=seed)
+        assert session.evaluate(1)[0] < best, seed  # the untrained network does not already know the way
+        session.run(steps=steps)
+        returns.append(session.evaluate(1)[0])
+    assert sum(r == best for r in returns) >= GRID_QUORUM, (best, returns)
 
 
+@pytest.mark.slow  # 15,000 steps of REINFORCE
 def test_reinforce_improves_on_cartpole():
     session = Session(load_scene("cartpole-reinforce"), seed=0)
     before = float(np.mean(session.evaluate(10)))
