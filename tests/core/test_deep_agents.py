@@ -31,10 +31,11 @@ def grid_optimum(scene) -> float:
 
 
 # Which seed finds the optimum by a given step depends on the last bits of torch's float
-# arithmetic, and those differ between CPUs: one seed on one CPU proves little. So: five seeds,
-# at least four must find it, within a budget where nearly every seed has. Measured on one CPU
-# (AVX2) over 21 seeds for actor-critic (0 and 20 drawn at random) and 12 for DQN (0 and 11 of
-# them), the greedy return after training was the optimum on
+# arithmetic, and those differ between CPUs: one seed on one CPU proves little (actor-critic's
+# seed 0 reached it at 6000 steps on one CPU and not on another). So: five seeds, at least four
+# must find it, within a budget where nearly every seed has. Measured on an AVX2 CPU, seed 0 and
+# seeds drawn at random (21 in all for actor-critic, 12 for DQN), the greedy return after training
+# was the optimum on
 #   actor-critic: 18 of 21 at 6000 steps, 20 at 8000, all 21 at 10,000, 12,000 and 15,000;
 #   DQN:          10 of 12 at 4000 steps, all 12 at 6000 and 8000.
 GRID_SEEDS = range(5)
