@@ -61,24 +61,6 @@ def recorded(name: str) -> dict[str, Any]:
                                                      "class": name.rpartition(":")[2]}}
 
 
-def saved_algo(meta: dict[str, Any], path: str) -> str:
-    """The algorithm a saved agent names, checked: AgentFileError (one line) if its class is not found."""
-    from rlplay.core.errors import AgentFileError
-
-    name = meta["algo"]
-    source = meta.get("agent_source")
-    if isinstance(source, dict):
-        try:
-            from rlplay.core import agents
-
-            agents.require(name)
-        except RlplayError as exc:
-            where = source.get("path") or source.get("module")
-            raise AgentFileError(f"{path}: its agent class {source.get('class')} from {where} cannot be loaded: {exc}") from None
-    return name
-
-
-# --- plugins ---------------------------------------------------------------------------------
 def plugins() -> dict[str, str]:
     """Installed plugins: name -> ``module:Class`` (read once per call; entry points are cheap)."""
     from importlib.metadata import entry_points

@@ -78,7 +78,6 @@ def load_session(cls: Any, path: str, algo: str | None = None) -> Any:
     """``Session.load``: a ``cls`` session around the agent saved at ``path`` (AgentFileError for
     anything that is not one; the class of a file agent that is gone: one line saying so)."""
     from rlplay.core import agents
-    from rlplay.core.agents import loading
     from rlplay.core.params import specs
     from rlplay.core.world.scenes import parse_scene
 
@@ -94,7 +93,7 @@ def load_session(cls: Any, path: str, algo: str | None = None) -> Any:
             session.agent.load_state_dict(state)
             session.publish()
             return session
-        session = cls(scene, algo=loading.saved_algo(meta, path), params=meta["hyperparameters"], seed=meta["seed"])
+        session = cls(scene, algo=saved_algo(meta, path), params=meta["hyperparameters"], seed=meta["seed"])
         session.params = dict(meta.get("params", meta["hyperparameters"]))
         session.agent.load_state_dict(state)
         session.restore_counters(int(meta["counters"]["episodes"]), int(meta["counters"]["steps"]))
@@ -106,3 +105,21 @@ def load_session(cls: Any, path: str, algo: str | None = None) -> Any:
         raise AgentFileError(f"{path}: corrupt agent file ({exc.__class__.__name__}: {exc})") from None
     session.publish()
     return session
+
+
+def saved_algo(meta: dict[str, Any], path: str) -> str:
+    """The algorithm a saved agent names, checked: AgentFileError (one line) if its class is not found."""
+    from rlplay.core import agents
+
+    name = meta["algo"]
+    source = meta.get("agent_source")
+    if isinstance(source, dict):
+        try:
+            agents.require(name)
+        except RlplayError as exc:
+            where = source.get("path") or source.get("module")
+            raise AgentFileError(f"{path}: its agent class {source.get('class')} from {where} cannot be loaded: {exc}") from None
+    return name
+
+
+# --- plugins ---------------------------------------------------------------------------------
