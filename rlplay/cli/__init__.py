@@ -11,11 +11,13 @@ import argparse
 import importlib
 import sys
 
+from rlplay.cli.challenge import add_parsers as add_challenge_parsers
 from rlplay.cli.flags import add_budget_flags, add_run_flags, add_setting_flags
 
 # command -> its module in this package (each has ``run(args) -> exit status``)
 COMMANDS = {"play": "play", "edit": "edit", "train": "train", "sweep": "sweep", "serve": "serve",
-            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check"}
+            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check",
+            "challenge": "challenge", "challenges": "challenge:listing"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,6 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("scenes", help="list the bundled scenes")
     check = sub.add_parser("check", help="validate scene files")
     check.add_argument("scenes", nargs="+", metavar="SCENE")
+    add_challenge_parsers(sub)
     return parser
 
 

@@ -197,3 +197,25 @@ class Reporter:
         if fresh or self.report is None or now - self.at >= self.period:
             self.report, self.at = compare_agent(opt, agent), now
         return self.report
+
+
+def optimal_paths(opt: Optimum, intended: Callable[[int, int], tuple[int, bool]], start: int,
+                  limit: int = 10_000) -> list[tuple[tuple[int, ...], bool]]:
+    """Every path π* can take from ``start``, following each tied optimal action in turn:
+    ``intended(s, a)`` is the cell the move means to reach and whether the episode ends there.
+    Each path is (cells, ends): ``ends`` False means it comes back to a cell it has visited, so
+    it never ends. At most ``limit`` paths (a world full of ties has many)."""
+    paths: list[tuple[tuple[int, ...], bool]] = []
+    todo = [(int(start),)]
+    while todo and len(paths) < limit:
+        cells = todo.pop()
+        s = cells[-1]
+        for a in np.flatnonzero(opt.optimal[s]).tolist()[::-1]:
+            s2, done = intended(s, a)
+            if done:
+                paths.append((cells + (s2,), True))
+            elif s2 in cells:
+                paths.append((cells + (s2,), False))
+            else:
+                todo.append(cells + (s2,))
+    return paths

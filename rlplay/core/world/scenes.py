@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import tomllib
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -96,6 +96,7 @@ class Scene:
     checkpoint_episodes: int | None = None  # episodes per such evaluation (default: eval_episodes)
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
+    challenge: Any = None  # a challenge.spec.Challenge: targets to meet (None: no challenge)
 
     @property
     def is_grid(self) -> bool:
@@ -169,7 +170,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(source, None, f"invalid TOML: {exc}") from None
     r = _Reader(source, data)
-    r.keys("", data, ("title", "description", "seed", "max_steps", "env", "agent", "train"))
+    r.keys("", data, ("title", "description", "seed", "max_steps", "env", "agent", "train", "challenge"))
     title = r.get(data, "title", str)
     description = " ".join(r.get(data, "description", str).split())
     seed = r.get(data, "seed", int, default=0, low=0)
@@ -201,10 +202,12 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
     # Here, not at the top: importing this module must not import the agents (and numpy with them).
+    from rlplay.core.challenge.spec import parse_challenge
     from rlplay.core.world.fit import check_algo
 
     check_algo(scene, algo, agent_table)
-    return scene
+    challenge = parse_challenge(r, data.get("challenge"), env.legend if isinstance(env, GridSpec) else None)
+    return scene if challenge is None else replace(scene, challenge=challenge)
 
 
 def _grid(r: "_Reader", t: dict) -> GridSpec:
