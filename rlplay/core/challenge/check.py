@@ -99,11 +99,14 @@ def _grid(scene: Scene, slip: float | None = None):
     return GridWorld(scene if slip is None else dataclasses.replace(scene, env=dataclasses.replace(scene.env, slip=slip)))
 
 
-def describe(world, cells: Sequence[int], ends: bool) -> tuple[str, bool]:
-    """The exit character a path ends in ("none": it never ends), and whether it passes next to a cliff."""
+def describe(world, cells: Sequence[int], ends: bool) -> tuple[str, bool | None]:
+    """The exit character a path ends in ("none": it never ends), and whether it passes next to a
+    cliff (None: the world has none)."""
     flat = "".join(world.spec_grid.rows)
     exit_ = flat[cells[-1]] if ends else "none"
     kinds = world.kinds
+    if not (kinds == "cliff").any():
+        return exit_, None
     inner = cells[1:-1] if ends else cells[1:]
     near = False
     for s in inner:
@@ -113,14 +116,14 @@ def describe(world, cells: Sequence[int], ends: bool) -> tuple[str, bool]:
     return exit_, near
 
 
-def _holds(t: Target, exit_: str, near: bool, steps: int) -> bool:
-    cliff_ok = t.cliff is None or (t.cliff == "risk") == near
+def _holds(t: Target, exit_: str, near: bool | None, steps: int) -> bool:
+    cliff_ok = t.cliff is None or (t.cliff == "risk") == bool(near)
     return exit_ == t.exit and cliff_ok and (t.steps_at_most is None or steps <= t.steps_at_most)
 
 
-def _words(exit_: str, near: bool, steps: int) -> str:
+def _words(exit_: str, near: bool | None, steps: int) -> str:
     where = "never ends" if exit_ == "none" else f"ends at {exit_} in {steps} step{'' if steps == 1 else 's'}"
-    return f"{where}, {'next to' if near else 'away from'} the cliff"
+    return where if near is None else f"{where}, {'next to' if near else 'away from'} the cliff"
 
 
 def _planned(scene: Scene, settings: Mapping[str, float], t: Target, stop) -> TargetResult:
