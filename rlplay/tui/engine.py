@@ -80,6 +80,13 @@ class Engine:
             if job is not None and job.kind in ("train", "episode"):
                 job.stop.set()
 
+    def human_step(self, action: int) -> Job:
+        """A person's action: one real env step the agent learns from (``Session.step(action=...)``);
+        the result is in the session's snapshot (``last_step``), as after ``n``."""
+        def take(session: Session) -> None:
+            session.step(action=action)
+        return self.submit(Job("call", call=take, label="your move"))
+
     @property
     def training(self) -> bool:
         """True while a training job runs or waits to run (and has not been stopped)."""

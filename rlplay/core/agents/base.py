@@ -89,6 +89,9 @@ class Agent(ABC):
     # The update in one line of plain text, shown with the algorithm so the inspector's numbers
     # (target, TD error, loss) have a meaning; every registered agent sets it.
     update_rule: ClassVar[str] = ""
+    # Learns about the policy it runs: an action someone else chose is learned from all the same,
+    # but the estimate is no longer of its own policy (the inspector says so).
+    on_policy: ClassVar[bool] = False
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         self.world = world
@@ -111,6 +114,9 @@ class Agent(ABC):
     @abstractmethod
     def learn(self, t: Transition) -> Update:
         """Learn from one transition and say what was done."""
+
+    def taken_over(self) -> None:
+        """The next action is chosen by someone else (a person playing): drop any action chosen ahead."""
 
     def end_episode(self) -> Update | None:
         """Called once after the last transition of every episode. Default: multiplicative ε decay."""

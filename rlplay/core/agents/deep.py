@@ -128,6 +128,7 @@ class PolicyAgent(DeepAgent):
     """
 
     value_name: ClassVar[str] = "critic"
+    on_policy = True
 
     def __init__(self, world: World, config: Any, seed: int, *, with_value: bool) -> None:
         super().__init__(world, config, seed)

@@ -34,6 +34,7 @@ class MonteCarloConfig(TabularConfig):
 
 class MonteCarlo(TabularAgent):
     algo = "monte-carlo"
+    on_policy = True
     Config = MonteCarloConfig
     summary = "first-visit Monte Carlo control: averages of real returns, updated at episode end"
     update_rule: ClassVar[str] = "at episode end, each first visit of (s,a): G ← return from it;  Q(s,a) ← Q(s,a) + (G − Q(s,a)) / N(s,a)"

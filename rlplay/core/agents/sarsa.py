@@ -19,7 +19,11 @@ class Sarsa(TabularAgent):
     summary = "on-policy TD control: bootstraps from the next action taken"
     update_rule = "Q(s,a) ← Q(s,a) + α[r + γ Q(s',a') − Q(s,a)], a' ε-greedy"
 
+    on_policy = True
     _next: tuple[Any, int] | None = None  # (s', a') chosen by the last update
+
+    def taken_over(self) -> None:
+        self._next = None  # a' was not taken: the person chose instead
 
     def act(self, obs: Any) -> int:
         pending, self._next = self._next, None

@@ -20,6 +20,7 @@ class EpisodeRecord:
     steps: int  # cumulative env steps at the end of this episode
     terminated: bool  # False: truncated (time limit) or stopped by hand
     loss: float | None = None
+    actor: str = "agent"  # "human": a person took at least one of its actions
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -28,6 +29,8 @@ class EpisodeRecord:
         out = {k: d[k] for k in ("episode", "return", "length", "epsilon", "steps", "terminated")}
         if self.loss is not None:
             out["loss"] = self.loss
+        if self.actor != "agent":  # an agent's own episodes keep their bytes
+            out["actor"] = self.actor
         return out
 
 
@@ -87,6 +90,7 @@ class RunStats:
         self.best = -math.inf
         self.last: EpisodeRecord | None = None
         self.markers: deque[tuple[int, str]] = deque(maxlen=200)  # (episode, "ε=0.05") hyperparameter changes
+        self.human: deque[tuple[int, float]] = deque(maxlen=200)  # (episode, return) of the episodes a person played
 
     def add(self, record: EpisodeRecord) -> None:
         self.episodes = record.episode
@@ -94,6 +98,8 @@ class RunStats:
         self.history.add(record.episode, record.ret)
         self.best = max(self.best, record.ret)
         self.last = record
+        if record.actor == "human":
+            self.human.append((record.episode, record.ret))
 
     @property
     def mean_recent(self) -> float | None:

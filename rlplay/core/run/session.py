@@ -90,6 +90,7 @@ class Session:
         self._loss_sum = 0.0
         self._loss_n = 0
         self.trail: deque[int] = deque(maxlen=TRAIL_LENGTH)
+        self._actor = "agent"  # "human" once a person has taken a step of this episode
         if self._tracks_trail:
             self.trail.append(int(self.obs))
 
@@ -97,7 +98,7 @@ class Session:
         record = EpisodeRecord(
             episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
             epsilon=self.agent.epsilon, steps=self.total_steps, terminated=terminated,
-            loss=self._loss_sum / self._loss_n if self._loss_n else None,
+            loss=self._loss_sum / self._loss_n if self._loss_n else None, actor=self._actor,
         )
         self.stats.add(record)
         self.agent.end_episode()
@@ -105,21 +106,27 @@ class Session:
         return record
 
     # --- stepping --------------------------------------------------------------------------
-    def step(self) -> StepResult:
-        """One env step with learning: exactly what training does, with what happened returned."""
+    def step(self, action: int | None = None) -> StepResult:
+        """One env step with learning: exactly what training does, with what happened returned.
+        ``action``: a person's, taken and learned from exactly as if the agent had chosen it."""
         if self._pending:
             self._apply_pending()
         if self.evaluations.due(self.total_steps):  # one a pause cut short
             self.evaluate_now()
-        result = self._step()
+        result = self._step(action)
         if self.evaluations.due(self.total_steps):
             self.evaluate_now()
         self.snapshot = self._make_snapshot(result)
         return result
 
-    def _step(self) -> StepResult:
+    def _step(self, chosen: int | None = None) -> StepResult:
         obs = self.obs
-        action = self.agent.act(obs)
+        if chosen is None:
+            action = self.agent.act(obs)
+        else:
+            self.agent.taken_over()
+            action, self._actor = int(chosen), "human"
+        actor = "agent" if chosen is None else "human"
         next_obs, reward, terminated, truncated, _ = self.env.step(action)
         t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
         update = self.agent.learn(t)
@@ -130,11 +137,11 @@ class Session:
         self.episode_steps += 1
         self.episode_return += t.reward
         if terminated or truncated:
-            return StepResult(t, update, self._finish_episode(t.terminated))
+            return StepResult(t, update, self._finish_episode(t.terminated), actor)
         self.obs = next_obs
         if self._tracks_trail:
             self.trail.append(int(next_obs))
-        return StepResult(t, update, None)
+        return StepResult(t, update, None, actor)
 
     def run(self, stop: Callable[[], bool] | threading.Event | None = None, *, episodes: int | None = None,
             steps: int | None = None, on_episode: Callable[[EpisodeRecord], None] | None = None,
@@ -305,7 +312,7 @@ class Session:
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
-            markers=tuple(stats.markers), last_step=last_step, raw_obs=self._raw_obs(),
+            markers=tuple(stats.markers), human_returns=tuple(stats.human), last_step=last_step, raw_obs=self._raw_obs(),
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
             kept_eval=self.evaluations.kept, optimum=self.known_optimum,

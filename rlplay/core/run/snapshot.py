@@ -23,6 +23,7 @@ class StepResult(NamedTuple):
     transition: Transition
     update: Update
     episode: EpisodeRecord | None
+    actor: str = "agent"  # "human": a person chose the action
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,7 @@ class Snapshot:
     trail: tuple[int, ...]  # states visited this episode (discrete worlds)
     history: tuple[tuple[int, ...], tuple[float, ...]]  # downsampled (episode, mean return)
     markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
+    human_returns: tuple[tuple[int, float], ...] = ()  # (episode, return) of the episodes a person played
     last_step: StepResult | None = None  # the last hand step, for the inspector
     raw_obs: Any = None  # a discretised env's own observation, so a view can draw the real state (the cart and pole)
     evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
