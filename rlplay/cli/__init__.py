@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     play = sub.add_parser("play", help="open the playground (the default command)")
     play.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: gridworld)")
+    play.add_argument("--human", action="store_true", help='start in "you play": your keys take the actions (m hands back)')
     play.add_argument("--load", metavar="FILE", help="open a saved agent (with --algo policy-evaluation: evaluate its greedy policy)")
     add_run_flags(play)
 

@@ -20,7 +20,9 @@ def run(args: argparse.Namespace) -> int:
         session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp
 
-    RlplayApp(session).run()
+    app = RlplayApp(session)
+    app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
+    app.run()
     return 0
 
 

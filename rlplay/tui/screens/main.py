@@ -26,6 +26,7 @@ from rlplay.core.envs.labels import action_names, observation_labels, state_labe
 from rlplay.core.params import specs
 from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
+from rlplay.tui.human_play import HumanPlay, draw_path, toggle_play
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
@@ -76,6 +77,8 @@ class MainScreen(CommandScreen):
         _key("a", "choose_algorithm", "algorithm", show=False),
         _key("x", "race", "race", title="Race",
              help="Race this agent against another algorithm or settings, on several seeds"),
+        _key("m", "human_mode", "you play", title="You play", help="Take the actions yourself; the agent learns from them"),
+        _key("g", "greedy_path", "greedy path", title="Greedy path", help="Draw the greedy policy's path, its loop found"),
     ]
 
     def __init__(self) -> None:
@@ -92,6 +95,8 @@ class MainScreen(CommandScreen):
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
         self._listed = False  # whether the algorithm chooser has been given every algorithm
+        self.play: HumanPlay | None = None  # "you play" (m): the keys take actions
+        self.path_note = ""  # g: the greedy path's status ("" when not drawn)
 
     @property
     def rl_app(self) -> AppControls:
@@ -147,6 +152,7 @@ class MainScreen(CommandScreen):
                     values.border_title = "Values"
                 yield values
                 inspector = StepInspector(names, labeller, id="inspector")
+                inspector.mover = (session.algo, cls.on_policy)
                 inspector.border_title = "Last step"
                 yield inspector
         yield KeyBar(self.BINDINGS)
@@ -156,6 +162,9 @@ class MainScreen(CommandScreen):
         self.set_interval(1 / self.rl_app.poll_hz, self.poll)
         self.poll()
         self.call_after_refresh(self._list_algorithms)
+        if getattr(self.app, "start_playing", False):  # rlplay play --human
+            self.app.start_playing = False  # type: ignore[attr-defined]
+            toggle_play(self)
 
     def _list_algorithms(self) -> None:
         self._listed = True
@@ -166,7 +175,12 @@ class MainScreen(CommandScreen):
         # The policy-update key exists only where there is a policy to update: in the footer too.
         if action == "policy_update":
             return hasattr(self.rl_app.engine.session.agent, "policy_update")
-        return True
+        return self.play is None or action in ("human_mode", "greedy_path")  # playing: the keys are the world's
+
+    def on_key(self, event: Any) -> None:
+        if self.play is not None and self.play.key(event.key, event.character):
+            event.stop()
+            event.prevent_default()
 
     def on_resize(self) -> None:
         self.set_class(self.size.width >= 110, "-wide")
@@ -213,6 +227,7 @@ class MainScreen(CommandScreen):
             values.show(snap.view)  # type: ignore[attr-defined]
         self._watch(values)
         self.query_one(StepInspector).show(snap.last_step)
+        draw_path(self, snap, running)
         now = time.monotonic()
         slot = self.query_one(ReturnsSlot)
         slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
@@ -330,6 +345,15 @@ class MainScreen(CommandScreen):
         select = self.query_one("#algo")
         select.focus()
         select.action_show_overlay()  # type: ignore[attr-defined]
+
+    def action_human_mode(self) -> None:
+        self._acted()
+        toggle_play(self)
+
+    def action_greedy_path(self) -> None:
+        self._acted()
+        self.path_note = "" if self.path_note else "…"
+        self.poll(force=True)
 
     def action_race(self) -> None:
         self._acted()

@@ -36,6 +36,8 @@ UNMODELLED = Style(bgcolor="rgb(22,22,28)")  # a cell a model-based agent (Dyna-
 WIND = Style(color="rgb(140,180,230)")
 NOT_OPTIMAL = Style(color="rgb(255,90,200)", bold=True)  # magenta: apart from the tint's red and green
 NOT_OPTIMAL_GLYPH = "×"  # where arrows are off
+PATH = Style(bgcolor="rgb(30,90,150)")  # the greedy path drawn by g
+LOOP = Style(bgcolor="rgb(150,40,150)")  # the part of it that repeats for ever
 
 
 @lru_cache(maxsize=4096)

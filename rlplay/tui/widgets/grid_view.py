@@ -34,8 +34,10 @@ from rlplay.tui.widgets.grid_cells import (
     ARROWS,
     FIXED,
     GLYPHS,
+    LOOP,
     NOT_OPTIMAL,
     NOT_OPTIMAL_GLYPH,
+    PATH,
     PLAIN,
     TRAIL,
     UNMODELLED,
@@ -86,6 +88,7 @@ class GridView(Widget):
         self._known: frozenset[int] | None = None  # the states the agent's model knows, if it has one
         self._wrong: np.ndarray | None = None  # on screen: the greedy action is not optimal
         self._trail: frozenset[int] = frozenset()
+        self.marked: tuple[frozenset[int], frozenset[int]] = (frozenset(), frozenset())  # g: a path's cells, its loop's
         self._origin = (0, 0)  # the top-left cell on screen
         self._range = (0.0, 0.0)
         self._optimum: Any = None
@@ -167,6 +170,11 @@ class GridView(Widget):
             self._key = None
 
     # --- drawing ---------------------------------------------------------------------------
+    def mark_path(self, cells: Any = (), loop: Any = ()) -> None:
+        """Draw a path's cells in their own colour, its loop in another (nothing: no path)."""
+        self.marked = (frozenset(cells), frozenset(loop))
+        self.refresh()
+
     def show(self, snap: Any) -> None:
         self._snap = snap
         self._prepare(snap)
@@ -312,6 +320,8 @@ class GridView(Widget):
                     glyph, style = NOT_OPTIMAL_GLYPH, style + NOT_OPTIMAL
                 elif on_trail:
                     glyph, style = "·" if kind == "floor" else glyph, style + TRAIL
+            if s in self.marked[0] and kind in ("floor", "start"):
+                style = style + (LOOP if s in self.marked[1] else PATH)
             segments.append(Segment(glyph.center(w) if w > 1 else glyph, base + style))
         return segments
 

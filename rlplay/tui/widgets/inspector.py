@@ -20,6 +20,7 @@ class StepInspector(Widget):
         self.action_names = tuple(action_names)
         self.state_label = state_label
         self._step: Any = None
+        self.mover: tuple[str, bool] = ("the agent", False)  # (algorithm, on-policy?): said of a person's step
 
     def show(self, step: Any) -> None:
         if step is not self._step:
@@ -54,6 +55,10 @@ class StepInspector(Widget):
             text.append(name, "dim").append(value)
             column += width
         text.append("\n")
+        if getattr(step, "actor", "agent") == "human":
+            algo, on_policy = self.mover
+            text.append(f"your action, not {algo}'s: on-policy, it learns as if it were\n" if on_policy
+                        else "your action: learned from as if it were the agent's\n", "italic")
         if u.td_target is not None:
             target, error = ("return G ", "   G − Q ") if u.kind == "episode" else ("TD target ", "   TD error ")
             text.append(target, "dim").append(fmt(u.td_target))
