@@ -116,8 +116,5 @@ def draw_path(screen: Any, snap: Any, running: bool) -> None:
         screen.path_note = path.describe() if path else "the greedy path is drawn on grid worlds"
         for grid in grids:
             grid.mark_path(path.cells if path else (), path.loop if path else ())
-    elif not screen.path_note:
-        for grid in grids:
-            grid.mark_path()
     notes = [screen.play.status() if screen.play else "", screen.path_note]
     screen.query_one("#world").border_subtitle = " · ".join(n for n in notes if n)

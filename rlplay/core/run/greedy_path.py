@@ -39,7 +39,8 @@ class GreedyPath:
         """The status line: "greedy policy loops: 4 cells from step 7", "greedy path: goal in 13 steps"."""
         chance = "" if self.goal_probability is None else f" · P(goal within the step limit) {self.goal_probability:.3f}"
         if self.end == "loop":
-            return f"greedy policy loops: {len(self.loop)} cells from step {self.loop_from}{chance}"
+            n = len(self.loop)
+            return f"greedy policy loops: {n} cell{'' if n == 1 else 's'} from step {self.loop_from}{chance}"
         if self.end == "cap":
             return f"greedy path: still going at the step cap ({self.steps} steps){chance}"
         return f"greedy path: {self.end} in {self.steps} steps{chance}"

@@ -29,6 +29,7 @@ from rlplay.tui.controls import AppControls
 from rlplay.tui.human_play import HumanPlay, draw_path, toggle_play
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
+from rlplay.tui.widgets.challenge_panel import ChallengePanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import (
     AnsiView,
@@ -143,6 +144,8 @@ class MainScreen(CommandScreen):
                                    cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
+                if scene.challenge is not None and isinstance(env, GridWorld):
+                    yield ChallengePanel(scene, lambda cells: [g.mark_path(cells) for g in self.query(GridView)], id="challenge")
                 names = action_names(session)
                 if session.snapshot.view.q_table is not None:
                     values = QTable(names, labeller, id="values")
@@ -353,6 +356,8 @@ class MainScreen(CommandScreen):
     def action_greedy_path(self) -> None:
         self._acted()
         self.path_note = "" if self.path_note else "…"
+        for grid in self.query(GridView) if not self.path_note else ():
+            grid.mark_path()
         self.poll(force=True)
 
     def action_race(self) -> None:
