@@ -63,7 +63,8 @@ def _print_summary(s: dict, args: Any) -> None:
         out.append(f"{s['evaluations']} evaluations while training: {best}{solved}")
     if s["eval_episodes"]:
         which = " (the best evaluation's state)" if s["final_state"] == "best" else ""
-        out.append(f"greedy evaluation, {s['eval_episodes']} fresh episodes{which}: mean return {s['eval_mean_return']:.2f}")
+        out.append(f"greedy evaluation, {s['eval_episodes']} fresh episodes{which}: mean return {s['eval_mean_return']:.2f}"
+                   + (f" ({s['greedy_loop']})" if s.get("greedy_loop") else ""))
     if args.metrics:
         out.append(f"metrics: {args.metrics}")
     if args.save:

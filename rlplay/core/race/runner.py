@@ -50,6 +50,7 @@ class RunState:
     solved_at: int | None = None
     done: bool = False
     final_eval: float | None = None
+    final_loop: bool = False
     error: str | None = None
     hyperparameters: Mapping[str, Any] = field(default_factory=dict)
     markers: tuple[tuple[int, str], ...] = ()
@@ -60,7 +61,7 @@ class RunState:
             self.means = []
         del self.means[update["start"]:]
         self.means.extend(update["means"])
-        for name in ("episodes", "steps", "bucket", "last_end", "recent", "solved_at", "done", "final_eval",
+        for name in ("episodes", "steps", "bucket", "last_end", "recent", "solved_at", "done", "final_eval", "final_loop",
                      "error", "hyperparameters", "markers", "view"):
             if name in update:
                 setattr(self, name, update[name])
@@ -295,7 +296,7 @@ class Race:
                    sum(recent) / len(recent) if recent else None,
                    (min(recent), max(recent)) if recent else None, greedy,
                    len(solved), float(np.median(solved)) if solved else None, sum(r.done for r in runs),
-                   tuple(r.error for r in runs if r.error))
+                   tuple(r.error for r in runs if r.error), sum(r.final_loop for r in runs))
 
     def hyperparameters(self, contestant: int) -> Mapping[str, Any]:
         runs = self.runs_of(contestant)

@@ -20,6 +20,7 @@ class Row:
     solved_at: float | None  # median env steps to that, over the seeds that did
     done: int
     errors: tuple[str, ...] = ()
+    loops: int = 0  # seeds whose final greedy policy walks in a circle to the step cap
 
 
 TABLE_HEADER = ("contestant", "seeds", "episodes", "return (last 100)", "seed range", "greedy eval", "solved at")
@@ -36,7 +37,8 @@ def cells(row: Row) -> tuple[str, ...]:
     spread = "–" if row.recent_range is None else f"{row.recent_range[0]:.1f} … {row.recent_range[1]:.1f}"
     solved = "–" if not row.solved else f"{row.solved_at:,.0f} steps ({row.solved}/{row.seeds})"
     name = row.name + (f" ({len(row.errors)} failed)" if row.errors else "")
-    return (name, str(row.seeds), episodes, _number(row.recent), spread, _number(row.greedy), solved)
+    greedy = _number(row.greedy) + (f" ({row.loops} of {row.seeds} seeds loop)" if row.loops else "")
+    return (name, str(row.seeds), episodes, _number(row.recent), spread, greedy, solved)
 
 
 def table_text(rows: Sequence[Row], solved: float | None) -> str:

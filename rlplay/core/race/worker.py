@@ -20,6 +20,7 @@ from typing import Any, Callable
 
 from rlplay.core.errors import DivergenceError
 from rlplay.core.run.evaluation import EvalRecord
+from rlplay.core.run.greedy_path import greedy_loop
 from rlplay.core.run.metrics import EpisodeRecord
 from rlplay.core.run.session import Session
 from rlplay.core.run.training import RunSpec
@@ -40,6 +41,7 @@ class _Run:
         self.episodes_left, self.steps_left = spec.budget(self.session.scene)
         self.done = self.episodes_left == 0 or self.steps_left == 0
         self.final_eval: float | None = None
+        self.final_loop = False  # the final greedy policy walks in a circle (a world without chance)
         self.error: str | None = None
         self.chunk = 64  # steps per slice, adapted to this run's speed
         self.sent_bucket, self.sent_buckets, self.sent_evals, self.sent_markers = 0, 0, 0, ()
@@ -109,6 +111,7 @@ class _Run:
         n = session.scene.eval_episodes if self.spec.eval_episodes is None else self.spec.eval_episodes
         returns = session.evaluate(n) if n else []
         self.final_eval = sum(returns) / len(returns) if returns else None
+        self.final_loop = greedy_loop(session) is not None
         self.close_file()
 
     def fail(self, error: str) -> None:
@@ -136,6 +139,7 @@ class _Run:
             "bucket": history.bucket, "start": start, "means": means[start:],
             "last_end": ends[-1] if ends else 0, "recent": stats.mean_recent, "evals": new_evals,
             "solved_at": evals.solved_at_steps, "done": self.done, "final_eval": self.final_eval,
+            "final_loop": self.final_loop,
             "error": self.error, "hyperparameters": session.hyperparameters(),
         }
         markers = tuple(stats.markers)

@@ -103,3 +103,14 @@ def agent_path(env, agent, start: int | None = None, cap: int = 1000) -> GreedyP
     kind_of = grid_kind(env) if hasattr(world, "kinds") else (lambda s: "end")
     first = getattr(world, "start_state", 0) if start is None else start
     return greedy_path(model, list(map(int, actions)), int(first), cap, kind_of)
+
+
+def greedy_loop(session) -> GreedyPath | None:
+    """The session's greedy path from the start if it loops on a world without chance (there the
+    greedy evaluation walks that loop to the step cap: why its score is what it is); else None."""
+    from rlplay.core.run.greedy import EVAL_CAP
+
+    if session.world.model is None or session.world.n_states is None:
+        return None
+    path = agent_path(session.env, session.agent, cap=session.step_limit or EVAL_CAP)
+    return path if path is not None and path.end == "loop" and path.goal_probability is None else None

@@ -19,6 +19,7 @@ from typing import Any, Callable, Mapping
 from rlplay.core.errors import DivergenceError, HyperparameterError, RlplayError
 from rlplay.core.optimum import compare_agent
 from rlplay.core.run.evaluation import EvalPlan, EvalRecord, eval_plan
+from rlplay.core.run.greedy_path import greedy_loop
 from rlplay.core.run.metrics import EpisodeRecord
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, SceneText
@@ -194,6 +195,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         report = compare_agent(opt, session.agent)
         summary.update(optimal_start_value=opt.best_return, policy_optimal_states=report.optimal_states,
                        reachable_states=report.reachable_states)
+        loop = greedy_loop(session)
+        summary["greedy_loop"] = loop.describe() if loop is not None else None  # why a greedy score is the step cap
     if diverged is not None:
         summary["error"] = str(diverged)
     return summary
