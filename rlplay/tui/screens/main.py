@@ -235,7 +235,7 @@ class MainScreen(CommandScreen):
         slot = self.query_one(ReturnsSlot)
         slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if slot.show(snap.history, snap.markers, snap.evaluations):
+            if slot.show(snap.history, snap.markers, snap.evaluations, human=snap.human_returns):
                 self._last_plot = now
 
     def _follow_optimum(self, snap: "Snapshot") -> None:

@@ -21,6 +21,8 @@ EVAL_COLOUR = (200, 80, 220)  # magenta: apart from the return (blue), its mean 
 EVAL_MARKER = "●"
 OPTIMUM_COLOUR = (90, 200, 110)  # green: the best there is
 SOLVED_COLOUR = (80, 200, 220)  # cyan: the scene's own line
+HUMAN_COLOUR = (250, 170, 60)  # amber: the episodes you played
+HUMAN_MARKER = "◆"
 
 
 def moving_average(values: Sequence[float], window: int) -> list[float]:
@@ -60,17 +62,20 @@ class RewardPlot(PlotextPlot):
         self._key: tuple | None = None
 
     def show(self, history: tuple[tuple[int, ...], tuple[float, ...]], markers: tuple[tuple[int, str], ...],
-             evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())) -> bool:
+             evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ()),
+             human: tuple[tuple[int, float], ...] = ()) -> bool:
         """Redraw if the data changed; returns whether it did. ``evaluations``: (training episode,
-        mean greedy return) of each evaluation, on the same episode axis as ``history``."""
-        key = (history, markers, evaluations, self.optimum)
+        mean greedy return) of each evaluation, on the same episode axis as ``history``; ``human``:
+        (episode, return) of the episodes a person played."""
+        key = (history, markers, evaluations, self.optimum, human)
         if key == self._key:
             return False
         self._key = key
         episodes, means = history
         eval_episodes, eval_means = evaluations
         # The border title is the legend of the one series a reader cannot guess.
-        self.border_title = f"{TITLE} · [{_hex(EVAL_COLOUR)}]{EVAL_MARKER}[/] greedy eval" if eval_episodes else TITLE
+        self.border_title = TITLE + (f" · [{_hex(EVAL_COLOUR)}]{EVAL_MARKER}[/] greedy eval" if eval_episodes else "") + (
+            f" · [{_hex(HUMAN_COLOUR)}]{HUMAN_MARKER}[/] yours" if human else "")
         lines = self.references()
         self.border_subtitle = "  ".join(f"[{_hex(colour)}]━[/] {label}" for label, _, colour in lines)
         plt = self.plt
@@ -91,8 +96,10 @@ class RewardPlot(PlotextPlot):
             # One dot per cell across, drawn last so the lines never hide it.
             xs, ys = thin(eval_episodes, eval_means, max(self.size.width, 20))
             plt.scatter(xs, ys, marker=EVAL_MARKER, color=EVAL_COLOUR)
+        if human:
+            plt.scatter([e for e, _ in human], [r for _, r in human], marker=HUMAN_MARKER, color=HUMAN_COLOUR)
         if episodes:
-            shown = [*means, *eval_means, *(value for _, value, _ in lines)]
+            shown = [*means, *eval_means, *(r for _, r in human), *(value for _, value, _ in lines)]
             # Title, frame, ticks and label take about 5 of the rows; the canvas has the rest.
             plt.ylim(*padded_range(shown, rows=self.size.height - 5))  # type: ignore[misc]  # there are episodes
             for _, value, colour in lines:
