@@ -39,7 +39,7 @@ def test_a_discount_grid_setting_meets_only_its_own_target():
 
 
 LEARNING = [
-    ("cliff-no-loop", "goal", {"epsilon": 0.05}, {}),
+    ("cliff-no-loop", "goal", {"epsilon": 0.2, "alpha": 0.3}, {}),
     ("cliff-edge", "edge", {"alpha": 0.5}, {}),
     ("windy-fast", "fast", {"epsilon": 0.05, "alpha": 0.3}, {}),
 ]
