@@ -64,7 +64,8 @@ def _print_summary(s: dict, args: Any) -> None:
     if s["eval_episodes"]:
         which = " (the best evaluation's state)" if s["final_state"] == "best" else ""
         kind = "sampled evaluation (actions drawn from the policy)" if s.get("evaluation") == "sampled" else "greedy evaluation"
-        out.append(f"{kind}, {s['eval_episodes']} fresh episodes{which}: mean return {s['eval_mean_return']:.2f}")
+        out.append(f"{kind}, {s['eval_episodes']} fresh episodes{which}: mean return {s['eval_mean_return']:.2f}"
+                   + (f" ({s['greedy_loop']})" if s.get("greedy_loop") else ""))
     if args.metrics:
         out.append(f"metrics: {args.metrics}")
     if args.save:

@@ -135,6 +135,7 @@ class PolicyAgent(DeepAgent):
 
     value_name: ClassVar[str] = "critic"
     trace_every: ClassVar[int] = 1  # updates between two traced: the trace costs under 1% of the training
+    on_policy = True
 
     def __init__(self, world: World, config: Any, seed: int, *, with_value: bool) -> None:
         super().__init__(world, config, seed)

@@ -94,6 +94,7 @@ class Session:
         self._loss_sum = 0.0
         self._loss_n = 0
         self.trail: deque[int] = deque(maxlen=TRAIL_LENGTH)
+        self._actor = "agent"  # "human" once a person has taken a step of this episode
         if self._tracks_trail:
             self.trail.append(int(self.obs))
 
@@ -101,7 +102,7 @@ class Session:
         record = EpisodeRecord(
             episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
             epsilon=self.agent.epsilon, steps=self.total_steps, terminated=t.terminated,
-            loss=self._loss_sum / self._loss_n if self._loss_n else None,
+            loss=self._loss_sum / self._loss_n if self._loss_n else None, actor=self._actor,
         )
         self.stats.add(record)
         try:
@@ -112,30 +113,36 @@ class Session:
         return record
 
     # --- stepping --------------------------------------------------------------------------
-    def step(self) -> StepResult:
-        """One env step with learning: exactly what training does, with what happened returned."""
+    def step(self, action: int | None = None) -> StepResult:
+        """One env step with learning: exactly what training does, with what happened returned.
+        ``action``: a person's, taken and learned from exactly as if the agent had chosen it."""
         if self._pending:
             self._apply_pending()
         if self.evaluations.due(self.total_steps):  # one a pause cut short
             self.evaluate_now()
-        result = (self.failed and retry(self)) or self._step()
+        result = (self.failed and retry(self)) or self._step(action)
         if self.evaluations.due(self.total_steps):
             self.evaluate_now()
         self.snapshot = self._make_snapshot(result)
         return result
 
-    def _step(self) -> StepResult:
+    def _step(self, chosen: int | None = None) -> StepResult:
+        """``chosen``: a person's action, taken instead of the agent's (the agent is told)."""
         obs, action, t = self.obs, None, None
         try:  # free until something raises (3.11): the agent's own errors are caught at no cost
-            action = self.agent.act(obs)
+            if chosen is None:
+                action = self.agent.act(obs)
+            else:
+                self.agent.taken_over()
+                action, self._actor = int(chosen), "human"
             next_obs, reward, terminated, truncated, _ = self.env.step(action)
             t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
             update = self.agent.learn(t)
         except Exception as exc:  # the env's errors (action set, no transition yet) are not the agent's
             raise raised(self, "act" if action is None else "learn" if t is not None else None, exc, t)
-        return self._learned(t, update)
+        return self._learned(t, update, "agent" if chosen is None else "human")
 
-    def _learned(self, t: Transition, update: Update) -> StepResult:
+    def _learned(self, t: Transition, update: Update, actor: str = "agent") -> StepResult:
         """The rest of a step, once the agent has learned from ``t``."""
         next_obs = t.next_obs
         if update.loss is not None:
@@ -145,11 +152,11 @@ class Session:
         self.episode_steps += 1
         self.episode_return += t.reward
         if t.terminated or t.truncated:
-            return StepResult(t, update, self._finish_episode(t, update))
+            return StepResult(t, update, self._finish_episode(t, update), actor)
         self.obs = next_obs
         if self._tracks_trail:
             self.trail.append(int(next_obs))
-        return StepResult(t, update, None)
+        return StepResult(t, update, None, actor)
 
     def run(self, stop: Callable[[], bool] | threading.Event | None = None, *, episodes: int | None = None,
             steps: int | None = None, on_episode: Callable[[EpisodeRecord], None] | None = None,
@@ -325,7 +332,7 @@ class Session:
             best_return=stats.best if stats.last else None, epsilon=self.agent.epsilon,
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
-            markers=tuple(stats.markers), last_step=last_step, raw_obs=self._raw_obs(),
+            markers=tuple(stats.markers), human_returns=tuple(stats.human), last_step=last_step, raw_obs=self._raw_obs(),
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
             kept_eval=self.evaluations.kept, optimum=self.known_optimum,

@@ -26,9 +26,11 @@ from rlplay.core.envs.labels import action_names, observation_labels, state_labe
 from rlplay.core.params import specs
 from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
+from rlplay.tui.human_play import HumanPlay, draw_path, toggle_play
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.approx_views import approx_view
+from rlplay.tui.widgets.challenge_panel import ChallengePanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.gym_views import (
     AnsiView,
@@ -80,6 +82,8 @@ class MainScreen(CommandScreen):
              help="Race this agent against another algorithm or settings, on several seeds"),
         _key("i", "internals", "internals (deep agents)", show=False, title="Internals",
              help="A deep agent's training from inside: sparklines of loss, gradient norm, KL, ..."),
+        _key("m", "human_mode", "you play", title="You play", help="Take the actions yourself; the agent learns from them"),
+        _key("g", "greedy_path", "greedy path", title="Greedy path", help="Draw the greedy policy's path, its loop found"),
     ]
 
     def __init__(self) -> None:
@@ -96,6 +100,8 @@ class MainScreen(CommandScreen):
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
         self._listed = False  # whether the algorithm chooser has been given every algorithm
+        self.play: HumanPlay | None = None  # "you play" (m): the keys take actions
+        self.path_note = ""  # g: the greedy path's status ("" when not drawn)
 
     @property
     def rl_app(self) -> AppControls:
@@ -144,6 +150,8 @@ class MainScreen(CommandScreen):
                                    cls.update_rule, id="agent")
                 panel.border_title = "Agent"
                 yield panel
+                if scene.challenge is not None and isinstance(env, GridWorld):
+                    yield ChallengePanel(scene, lambda cells: [g.mark_path(cells) for g in self.query(GridView)], id="challenge")
                 names = action_names(session)
                 if session.snapshot.view.q_table is not None:
                     values = QTable(names, labeller, id="values")
@@ -154,6 +162,7 @@ class MainScreen(CommandScreen):
                 yield values
                 yield InternalsPanel(id="internals")  # in the values panel's place while shown (i)
                 inspector = StepInspector(names, labeller, id="inspector")
+                inspector.mover = (session.algo, cls.on_policy)
                 inspector.border_title = "Last step"
                 yield inspector
         yield KeyBar(self.BINDINGS)
@@ -163,6 +172,9 @@ class MainScreen(CommandScreen):
         self.set_interval(1 / self.rl_app.poll_hz, self.poll)
         self.poll()
         self.call_after_refresh(self._list_algorithms)
+        if getattr(self.app, "start_playing", False):  # rlplay play --human
+            self.app.start_playing = False  # type: ignore[attr-defined]
+            toggle_play(self)
 
     def _list_algorithms(self) -> None:
         self._listed = True
@@ -173,7 +185,12 @@ class MainScreen(CommandScreen):
         # The policy-update key exists only where there is a policy to update: in the footer too.
         if action == "policy_update":
             return hasattr(self.rl_app.engine.session.agent, "policy_update")
-        return True
+        return self.play is None or action in ("human_mode", "greedy_path")  # playing: the keys are the world's
+
+    def on_key(self, event: Any) -> None:
+        if self.play is not None and self.play.key(event.key, event.character):
+            event.stop()
+            event.prevent_default()
 
     def on_resize(self) -> None:
         self.set_class(self.size.width >= 110, "-wide")
@@ -221,11 +238,12 @@ class MainScreen(CommandScreen):
         self._watch(values)
         self.query_one(StepInspector).show(snap.last_step)
         self.query_one(InternalsPanel).show(snap.view.internals)
+        draw_path(self, snap, running)
         now = time.monotonic()
         slot = self.query_one(ReturnsSlot)
         slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if slot.show(snap.history, snap.markers, snap.evaluations):
+            if slot.show(snap.history, snap.markers, snap.evaluations, human=snap.human_returns):
                 self._last_plot = now
 
     def _follow_optimum(self, snap: "Snapshot") -> None:
@@ -338,6 +356,17 @@ class MainScreen(CommandScreen):
         select = self.query_one("#algo")
         select.focus()
         select.action_show_overlay()  # type: ignore[attr-defined]
+
+    def action_human_mode(self) -> None:
+        self._acted()
+        toggle_play(self)
+
+    def action_greedy_path(self) -> None:
+        self._acted()
+        self.path_note = "" if self.path_note else "…"
+        for grid in self.query(GridView) if not self.path_note else ():
+            grid.mark_path()
+        self.poll(force=True)
 
     def action_race(self) -> None:
         self._acted()
