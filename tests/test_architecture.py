@@ -207,10 +207,11 @@ def test_cycles_are_reported_with_the_file_and_line_of_each_import():
 
 def test_only_the_dispatch_table_reaches_a_command_module():
     # rlplay/cli/<command>.py: each imported only when its command runs, by name from the lazy
-    # table in rlplay/cli/__init__.py; a command's shared flags are in rlplay.cli.flags.
+    # table in rlplay/cli/__init__.py; their shared flags are in rlplay.cli.flags, every command's
+    # arguments in rlplay.cli.parser.
     from rlplay.cli import COMMANDS
 
-    commands = {f"rlplay.cli.{p.stem}" for p in (PACKAGE / "cli").glob("*.py") if p.stem not in ("__init__", "flags")}
+    commands = {f"rlplay.cli.{p.stem}" for p in (PACKAGE / "cli").glob("*.py") if p.stem not in ("__init__", "flags", "parser")}
     assert {f"rlplay.cli.{target.partition(':')[0]}" for target in COMMANDS.values()} == commands
     files = package_modules()
     edges = import_edges(files, base=PACKAGE.parent)

@@ -7,7 +7,7 @@ import argparse
 import json
 import sys
 
-from rlplay.cli.parser import CHALLENGE_FLAGS as FLAGS
+from rlplay.core.challenge.spec import SETTINGS
 
 
 def _number(flag: str, text: str | None) -> float | None:
@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     if scene.challenge is None:
         raise RlplayError(f"{scene.source}: challenge: this scene has no [challenge] table; see `rlplay challenges`")
-    asked = {name: _number("--" + name.replace("_", "-"), getattr(args, name)) for name, _ in FLAGS}
+    asked = {name: _number("--" + name.replace("_", "-"), getattr(args, name)) for name in SETTINGS}
     result = check(scene, {k: v for k, v in asked.items() if v is not None})
     met = {t.target.name: result.met(t.target.name) for t in result.targets}
     if is_bundled(resolve(args.scene)):

@@ -8,10 +8,6 @@ from typing import Any
 
 from rlplay.cli.flags import add_budget_flags, add_run_flags, add_setting_flags
 
-# the settings `rlplay challenge` may change, with their help
-CHALLENGE_FLAGS = (("gamma", "discount factor γ"), ("slip", "slip (CS188's noise): the chance of moving to one side"),
-         ("step_reward", "step reward (CS188's living reward)"), ("epsilon", "exploration rate ε (learning targets)"),
-         ("alpha", "step size α (learning targets)"))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -123,7 +119,9 @@ def add_challenge_commands(sub: Any) -> None:
         "Which of the scene's challenge targets the optimal policy (or, for learning targets, the "
         "learned greedy policy on every seed) meets with these settings; the rest stay the scene's."))
     p.add_argument("scene", help="a bundled scene with a challenge (see `rlplay challenges`) or a .toml file")
-    for name, text in CHALLENGE_FLAGS:
+    from rlplay.core.challenge.spec import SETTING_HELP
+
+    for name, text in SETTING_HELP.items():
         p.add_argument("--" + name.replace("_", "-"), dest=name, metavar="X", help=text + " (default: the scene's)")
     p.add_argument("--json", action="store_true", help='print {"targets": {"a": true, ...}} and nothing else')
     sub.add_parser("challenges", help="list the bundled challenges and which ones you have met")

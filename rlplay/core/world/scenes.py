@@ -16,6 +16,7 @@ from typing import Any, Mapping
 
 from rlplay.core.errors import SceneError
 from rlplay.core.paths import refuse_module_id
+from rlplay.core.world.reader import FieldReader
 
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
 ON_ENTER = ("end", "restart", "none")
@@ -176,7 +177,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(source, None, f"invalid TOML: {exc}") from None
-    r = _Reader(source, data)
+    r = FieldReader(source, data)
     r.keys("", data, ("title", "description", "seed", "max_steps", "env", "agent", "train", "challenge"))
     title = r.get(data, "title", str)
     description = " ".join(r.get(data, "description", str).split())
@@ -218,7 +219,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     return scene if challenge is None else replace(scene, challenge=challenge)
 
 
-def _grid(r: "_Reader", t: dict) -> GridSpec:
+def _grid(r: FieldReader, t: dict) -> GridSpec:
     r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions", "moves", "wind", "stochastic_wind"))
     raw = r.get(t, "map", str, prefix="env.")
     rows = tuple(line.strip() for line in raw.strip("\n").splitlines() if line.strip())
@@ -281,7 +282,7 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
     return spec
 
 
-def _wind(r: "_Reader", t: dict, ncols: int, nrows: int) -> tuple[int, ...] | None:
+def _wind(r: FieldReader, t: dict, ncols: int, nrows: int) -> tuple[int, ...] | None:
     """One upward push per column, 0 to the map's height (Example 6.5: 0 0 0 1 1 1 2 2 1 0)."""
     wind = r.get(t, "wind", list, prefix="env.", default=None)
     if wind is None:
@@ -321,7 +322,7 @@ def _goal_reachable(spec: GridSpec, start: tuple[int, int]) -> bool:
     return False
 
 
-def _gym(r: "_Reader", t: dict) -> GymSpec:
+def _gym(r: FieldReader, t: dict) -> GymSpec:
     r.keys("env.", t, ("kind", "id", "kwargs", "discretise"))
     env_id = r.get(t, "id", str, prefix="env.")
     refused = refuse_module_id(env_id)
@@ -361,42 +362,3 @@ def _gym(r: "_Reader", t: dict) -> GymSpec:
 def _short(exc: Exception) -> str:
     text = str(exc).strip().splitlines()
     return text[0][:160] if text else exc.__class__.__name__
-
-
-class _Reader:
-    """Typed access to a parsed TOML document, raising SceneError with the field's dotted name."""
-
-    _NAMES = {str: "text", int: "an integer", float: "a number", bool: "true or false", dict: "a table", list: "a list"}
-
-    def __init__(self, source: str, data: dict) -> None:
-        self.source, self.data = source, data
-
-    def fail(self, where: str, message: str, cells: tuple[tuple[int, int], ...] = ()) -> None:
-        raise SceneError(self.source, where, message, cells)
-
-    def keys(self, prefix: str, table: dict, allowed: tuple[str, ...]) -> None:
-        for key in table:
-            if key not in allowed:
-                self.fail(prefix + key, "unknown key; expected one of " + ", ".join(allowed))
-
-    _MISSING = object()
-
-    def get(self, table: dict, key: str, kind: type, prefix: str = "", default: Any = _MISSING,
-            low: float | None = None, high: float | None = None, choices: tuple[str, ...] | None = None) -> Any:
-        where = prefix + key
-        if key not in table:
-            if default is self._MISSING:
-                self.fail(where, f"missing; expected {self._NAMES[kind]}")
-            return default
-        value = table[key]
-        ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value, ok = float(value), True
-        if not ok:
-            self.fail(where, f"expected {self._NAMES[kind]}, got {value!r}")
-        if choices is not None and value not in choices:
-            self.fail(where, f"expected one of {', '.join(choices)}, got {value!r}")
-        if (low is not None and value < low) or (high is not None and value > high):
-            bounds = f"in [{low}, {high}]" if low is not None and high is not None else f">= {low}" if low is not None else f"<= {high}"
-            self.fail(where, f"expected {self._NAMES[kind]} {bounds}, got {value!r}")
-        return value
