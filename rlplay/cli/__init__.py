@@ -11,11 +11,13 @@ import argparse
 import importlib
 import sys
 
-from rlplay.cli.flags import add_budget_flags, add_run_flags, add_setting_flags
+from rlplay.cli.flags import add_budget_flags, add_output_flags, add_run_flags, add_setting_flags
+from rlplay.cli.parsers import add_result_commands
 
 # command -> its module in this package (each has ``run(args) -> exit status``)
 COMMANDS = {"play": "play", "edit": "edit", "train": "train", "sweep": "sweep", "serve": "serve",
-            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check"}
+            "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check",
+            "plot": "plot", "record": "record", "tune": "tune"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--save", metavar="FILE", help="save the trained agent")
     train.add_argument("--json", action="store_true", help="print a JSON summary as the last line")
     train.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_flags(train, plot=False)
 
     sweep = sub.add_parser("sweep", help="train many seeds and settings at once and compare them", description=(
         "Train every combination of --algo, each setting's list of values and --seeds, each run "
@@ -57,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--resume", action="store_true", help="carry on the sweep in DIR, skipping the runs it has")
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON instead of the table and chart")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_flags(sweep, plot=True)
 
     serve = sub.add_parser("serve", help="serve the playground to a browser: one process per tab", description=(
         "Serve the playground to a browser. Each tab gets its own playground process, running as you, "
@@ -80,6 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     race.add_argument("--headless", action="store_true", help="no playground: train every run to its budget, print the table")
     race.add_argument("--json", action="store_true", help="with --headless: print the table as JSON")
     race.add_argument("--quiet", action="store_true", help="with --headless: no progress bar")
+    add_output_flags(race, plot=True)
 
     ev = sub.add_parser("eval", help="evaluate a saved agent's greedy policy")
     ev.add_argument("file", help="a file written by `rlplay train --save` or the playground")
@@ -95,6 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("scenes", help="list the bundled scenes")
     check = sub.add_parser("check", help="validate scene files")
     check.add_argument("scenes", nargs="+", metavar="SCENE")
+    add_result_commands(sub)
     return parser
 
 

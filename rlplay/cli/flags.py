@@ -91,3 +91,10 @@ def make_session(scene_ref: str, args: argparse.Namespace, *, announce: bool = F
     if announce and not agents.agent_class(checked[1]).tabular:  # torch takes a second to import: say why
         print(f"Starting torch for {checked[1]}…", file=sys.stderr, flush=True)
     return spec.session(checked)
+
+
+def add_output_flags(p: argparse.ArgumentParser, *, plot: bool) -> None:
+    """Results that leave the terminal: TensorBoard logs and (many runs) a learning-curve figure."""
+    p.add_argument("--tensorboard", metavar="DIR", help="log scalars for TensorBoard into DIR, one TensorBoard run per run")
+    if plot:
+        p.add_argument("--plot", metavar="FILE", help="write the learning curves as a figure (.png, .svg or .pdf), as `rlplay plot` does")

@@ -68,17 +68,22 @@ def _sweep(args: Any, stop: threading.Event) -> int:
         from rlplay.core.sweep.ray_backend import import_ray
 
         import_ray()
+    if args.plot:
+        from rlplay.core.sweep.figure import check_output
+
+        check_output(args.plot, "--plot")
     store = SweepDir(args.out)
     done = store.check(spec.identity(), resume=args.resume)  # nothing written until the backend is up
     todo = [r for r in runs if run_id(r.labels) not in done]
     progress = _Progress(len(runs), len(runs) - len(todo), quiet=args.quiet)
+    on_record = _logging(args, store, progress.record)
     result, backend = SweepResult(), None
     try:
         with progress:
             if todo:
                 backend = open_backend(args.backend, min(workers, len(todo)), args.ray_address)
                 store.create(spec.identity())
-                result = run_sweep(todo, backend, store, stop=progress.watch(stop), on_record=progress.record)
+                result = run_sweep(todo, backend, store, stop=progress.watch(stop), on_record=on_record)
         if backend is not None:
             backend.close()
     except BaseException:  # a second Ctrl-C, a bad --ray-address, a bug: no worker may outlive us
@@ -95,6 +100,10 @@ def _sweep(args: Any, stop: threading.Event) -> int:
     settings = [name for name, _, _ in spec.sets]
     store.write_summary(["algo", *settings, *CSV_TAIL], (_csv_row(s, settings) for s in summaries))
     failed = sum(s.failed for s in summaries)
+    if args.plot:
+        from rlplay.core.sweep.figure import load_groups, plot
+
+        print(f"figure: {plot(load_groups([args.out]), args.plot)}", file=sys.stderr)
     if args.json:
         print(json.dumps({"scene": scene.name, "out": args.out, "runs": len(runs),
                           "finished": sum(s.runs + s.failed for s in summaries), "failed": failed,
@@ -106,6 +115,23 @@ def _sweep(args: Any, stop: threading.Event) -> int:
     if result.stopped:
         return 130
     return 1 if failed else 0
+
+
+def _logging(args: Any, store: SweepDir, then: Any) -> Any:
+    """``then`` for each finished run, after logging it for TensorBoard with ``--tensorboard DIR``."""
+    if not args.tensorboard:
+        return then
+    from rlplay.core.run.tensorboard import check_available, log_metrics
+
+    check_available(args.tensorboard)
+
+    def on_record(record: dict) -> None:
+        text = store.metrics_text(record)
+        if text is not None:
+            log_metrics(args.tensorboard, record["labels"], text)
+        then(record)
+
+    return on_record
 
 
 # --- the report ------------------------------------------------------------------------------

@@ -32,13 +32,24 @@ def train(args: Any, spec: RunSpec, session: Session) -> int:
 
     episodes, steps = spec.budget(session.scene)
     progress = None if args.quiet else _Progress(session, episodes, steps)
+    board = _tensorboard(args, spec, session)
+
+    def episode_done(record: Any) -> None:
+        if progress is not None:
+            progress.tick(record)
+        if board is not None:
+            board.row(record.to_json())
+
     signal.signal(signal.SIGINT, on_sigint)
     try:
         with progress or nullcontext():
             summary = run_training(spec, session, metrics=args.metrics, save=args.save, stop=stop,
-                                   on_episode=progress.tick if progress else None)
+                                   on_episode=episode_done,
+                                   on_eval=(lambda r: board.row(r.to_json())) if board is not None else None)
     finally:
         signal.signal(signal.SIGINT, previous)
+        if board is not None:
+            board.close()
     if "error" in summary:
         print(f"error: {summary['error']}", file=sys.stderr)
     if args.json:
@@ -48,6 +59,17 @@ def train(args: Any, spec: RunSpec, session: Session) -> int:
     if "error" in summary:
         return 1
     return 130 if summary["interrupted"] else 0
+
+
+def _tensorboard(args: Any, spec: RunSpec, session: Session) -> Any:
+    """The TensorBoard run for ``--tensorboard DIR``, named by the run: ``q-learning,alpha=0.5,seed=0``."""
+    folder = getattr(args, "tensorboard", None)
+    if not folder:
+        return None
+    from rlplay.core.run.tensorboard import TensorBoardRun, run_name
+
+    return TensorBoardRun(folder, run_name({"algo": session.algo, **{name: value for name, _, value in spec.settings},
+                                             "seed": session.seed}))
 
 
 def _print_summary(s: dict, args: Any) -> None:

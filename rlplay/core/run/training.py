@@ -128,7 +128,8 @@ class RunSpec:
 
 def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str | None = None,
                  save: str | None = None, stop: threading.Event | Callable[[], bool] | None = None,
-                 on_episode: Callable[[EpisodeRecord], None] | None = None) -> dict[str, Any]:
+                 on_episode: Callable[[EpisodeRecord], None] | None = None,
+                 on_eval: Callable[[EvalRecord], None] | None = None) -> dict[str, Any]:
     """Train, keep the best state if asked, save, evaluate on fresh seeds; the JSON summary.
 
     ``metrics``: a JSON-lines file, one line per episode and one per evaluation (those have an
@@ -157,6 +158,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
     def evaluated(record: EvalRecord) -> None:
         if out is not None:
             out.write(json.dumps(record.to_json()) + "\n")
+        if on_eval is not None:
+            on_eval(record)
 
     diverged: DivergenceError | None = None
     evals = session.evaluations

@@ -71,38 +71,73 @@ class Curve:
     runs: int
 
 
-def episode_returns(metrics_text: str) -> tuple[np.ndarray, np.ndarray]:
-    """(env steps at each episode's end, its return) from a --metrics file; evaluation lines skipped."""
-    steps, returns = [], []
+def episode_returns(metrics_text: str, x: str = "steps") -> tuple[np.ndarray, np.ndarray]:
+    """(env steps at each episode's end, or its number with ``x="episodes"``; its return) from a
+    --metrics file; evaluation lines skipped."""
+    xs, returns = [], []
     for line in metrics_text.splitlines():
         if line.strip():
             row = json.loads(line)
             if "eval" not in row:
-                steps.append(row["steps"])
+                xs.append(row["steps" if x == "steps" else "episode"])
                 returns.append(row["return"])
-    return np.asarray(steps, dtype=float), np.asarray(returns, dtype=float)
+    return np.asarray(xs, dtype=float), np.asarray(returns, dtype=float)
 
 
-def learning_curve(metrics_texts: list[str], points: int = CURVE_POINTS) -> Curve | None:
-    """Each run's returns averaged per bin of env steps (up to where the shortest run ends), over runs."""
-    series = [s for s in map(episode_returns, metrics_texts) if len(s[0])]
+def binned_returns(metrics_texts: list[str], points: int = CURVE_POINTS, x: str = "steps",
+                   smooth: int = 1) -> tuple[np.ndarray, np.ndarray] | None:
+    """(bin ends, runs × bins): each run's returns (a moving mean over ``smooth`` episodes)
+    averaged per bin of env steps or episodes, up to where the shortest run ends."""
+    series = [s for s in (episode_returns(t, x) for t in metrics_texts) if len(s[0])]
     if not series:
         return None
-    end = min(steps[-1] for steps, _ in series)
+    if smooth > 1:
+        series = [(xs, _moving_mean(returns, smooth)) for xs, returns in series]
+    end = min(xs[-1] for xs, _ in series)
     edges = np.linspace(0.0, end, points + 1)
     binned = []
-    for steps, returns in series:
-        keep = steps <= end
-        index = np.clip(np.searchsorted(edges, steps[keep], side="left") - 1, 0, points - 1)
+    for xs, returns in series:
+        keep = xs <= end
+        index = np.clip(np.searchsorted(edges, xs[keep], side="left") - 1, 0, points - 1)
         counts = np.bincount(index, minlength=points)
         sums = np.bincount(index, weights=returns[keep], minlength=points)
         means = np.full(points, np.nan)
         np.divide(sums, counts, out=means, where=counts > 0)
         binned.append(_fill_gaps(means))
-    grid = np.vstack(binned)
+    return edges[1:], np.vstack(binned)
+
+
+def learning_curve(metrics_texts: list[str], points: int = CURVE_POINTS) -> Curve | None:
+    """Each run's returns averaged per bin of env steps (up to where the shortest run ends), over runs."""
+    binned = binned_returns(metrics_texts, points)
+    if binned is None:
+        return None
+    ends, grid = binned
     low, high = np.percentile(grid, [25, 75], axis=0)
-    return Curve(tuple(edges[1:].tolist()), tuple(grid.mean(axis=0).tolist()), tuple(low.tolist()),
-                 tuple(high.tolist()), len(binned))
+    return Curve(tuple(ends.tolist()), tuple(grid.mean(axis=0).tolist()), tuple(low.tolist()),
+                 tuple(high.tolist()), len(grid))
+
+
+def iqm_band(grid: np.ndarray, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Per column of runs × points: the IQM over runs and its bootstrap interval (as :func:`iqm_ci`,
+    every column at once); no interval with fewer than 2 runs or without scipy."""
+    if not has_scipy():
+        return np.array([iqm(list(column)) for column in grid.T]), None, None
+    from scipy.stats import bootstrap, trim_mean
+
+    centre = trim_mean(grid, 0.25, axis=0)
+    if len(grid) < 2:
+        return centre, None, None
+    result = bootstrap((grid,), lambda a, axis: trim_mean(a, 0.25, axis=axis), confidence_level=confidence,
+                       method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED), axis=0, n_resamples=2000)
+    return centre, result.confidence_interval.low, result.confidence_interval.high
+
+
+def _moving_mean(values: np.ndarray, n: int) -> np.ndarray:
+    """The mean of each value and the n - 1 before it (fewer at the start)."""
+    sums = np.cumsum(np.insert(values, 0, 0.0))
+    index = np.arange(1, len(values) + 1)
+    return (sums[index] - sums[np.maximum(index - n, 0)]) / np.minimum(index, n)
 
 
 def _fill_gaps(values: np.ndarray) -> np.ndarray:
