@@ -67,7 +67,7 @@ def _sweep(args: Any, stop: threading.Event) -> int:
     if args.backend == "ray":
         from rlplay.core.sweep.ray_backend import import_ray
 
-        import_ray()
+        import_ray(args.ray_address)
     if args.plot:
         from rlplay.core.sweep.figure import check_output
 

@@ -26,6 +26,8 @@ class ParamSpec:
     choices: tuple[str, ...] | None = None
     live: bool = True  # False: fixed for a run (network sizes, buffer size, ...)
     optional: bool = False  # True: None is allowed
+    search: tuple[float, float] | None = None  # `rlplay tune`'s default range for it; None: not searched unless asked
+    log: bool = False  # searched on a log scale (learning rates, step sizes spanning decades)
 
     def describe(self) -> str:
         if self.choices:

@@ -26,7 +26,7 @@ from rlplay.core.params import hp
 class ActorCriticConfig(DeepConfig):
     """Settings of advantage actor-critic."""
 
-    lr: float = hp(1e-3, "Learning rate of the Adam optimiser (actor and critic).", low=0.0, low_open=True)
+    lr: float = hp(1e-3, "Learning rate of the Adam optimiser (actor and critic).", low=0.0, low_open=True, search=(1e-5, 1e-1), log=True)
     n_steps: int = hp(16, "Transitions gathered per update.", low=1, high=100_000)
     gae_lambda: float = hp(0.95, "GAE λ: 1 gives plain n-step returns, smaller trades variance for bias.", low=0.0, high=1.0)
     value_coef: float = hp(0.5, "Weight of the critic's squared error in the loss.", low=0.0)

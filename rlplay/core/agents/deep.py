@@ -20,7 +20,7 @@ from rlplay.core.params import hp
 class DeepConfig:
     """Settings every deep agent has."""
 
-    lr: float = hp(1e-3, "Learning rate of the Adam optimiser.", low=0.0, low_open=True)
+    lr: float = hp(1e-3, "Learning rate of the Adam optimiser.", low=0.0, low_open=True, search=(1e-5, 1e-1), log=True)
     gamma: float = hp(0.99, "Discount factor γ for future rewards.", low=0.0, high=1.0)
     hidden_units: int = hp(64, "Units in each hidden layer of the network(s).", low=1, high=4096, live=False)
     hidden_layers: int = hp(2, "Number of hidden layers of the network(s).", low=0, high=8, live=False)

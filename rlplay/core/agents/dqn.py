@@ -27,7 +27,7 @@ from rlplay.core.params import hp
 class DQNConfig(DeepConfig):
     """Settings of DQN."""
 
-    lr: float = hp(1e-3, "Learning rate of the Adam optimiser.", low=0.0, low_open=True)
+    lr: float = hp(1e-3, "Learning rate of the Adam optimiser.", low=0.0, low_open=True, search=(1e-5, 1e-1), log=True)
     hidden_units: int = hp(64, "Units in each hidden layer of the Q-network.", low=1, high=4096, live=False)
     epsilon: float = hp(1.0, "Exploration rate ε: chance of a random action (the schedule's start value).", low=0.0, high=1.0)
     epsilon_min: float = hp(0.05, "Where ε ends: the floor of both schedules.", low=0.0, high=1.0)

@@ -33,7 +33,7 @@ from rlplay.core.params import hp
 class PPOConfig(DeepConfig):
     """Settings of PPO."""
 
-    lr: float = hp(3e-4, "Learning rate of the Adam optimiser (policy and critic).", low=0.0, low_open=True)
+    lr: float = hp(3e-4, "Learning rate of the Adam optimiser (policy and critic).", low=0.0, low_open=True, search=(1e-5, 1e-1), log=True)
     n_steps: int = hp(256, "Transitions gathered per update (the rollout).", low=1, high=100_000)
     n_epochs: int = hp(10, "Passes over each rollout, in shuffled minibatches.", low=1, high=1000)
     minibatch_size: int = hp(64, "Transitions per gradient step (the whole rollout if it has fewer).", low=1, high=100_000)

@@ -25,7 +25,7 @@ from rlplay.core.params import hp
 class ReinforceConfig(DeepConfig):
     """Settings of REINFORCE."""
 
-    lr: float = hp(2e-3, "Learning rate of the Adam optimiser (policy and baseline).", low=0.0, low_open=True)
+    lr: float = hp(2e-3, "Learning rate of the Adam optimiser (policy and baseline).", low=0.0, low_open=True, search=(1e-5, 1e-1), log=True)
     baseline: bool = hp(True, "Learn a state-value baseline b(s) and subtract it from the returns.", live=False)
     value_coef: float = hp(0.5, "Weight of the baseline's squared error in the loss.", low=0.0)
     normalize_returns: bool = hp(True, "Standardise the returns (less the baseline) of each update to mean 0, std 1.")

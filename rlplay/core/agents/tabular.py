@@ -27,9 +27,11 @@ TIES = ("random", "first")
 class TabularConfig:
     """Settings of the tabular TD methods (Q-learning, SARSA, Expected SARSA, ...)."""
 
-    alpha: float = hp(0.1, "Step size α: how far each update moves Q(s, a) toward its target.", low=0.0, low_open=True, high=1.0)
+    alpha: float = hp(0.1, "Step size α: how far each update moves Q(s, a) toward its target.", low=0.0, low_open=True, high=1.0,
+                      search=(0.01, 1.0), log=True)
     gamma: float = hp(0.99, "Discount factor γ for future rewards.", low=0.0, high=1.0)
-    epsilon: float = hp(0.1, "Exploration rate ε: chance of a random action.", low=0.0, high=1.0)
+    epsilon: float = hp(0.1, "Exploration rate ε: chance of a random action.", low=0.0, high=1.0,
+                        search=(0.0, 0.5))
     epsilon_min: float = hp(0.0, "Floor for ε when it decays.", low=0.0, high=1.0)
     epsilon_decay: float = hp(1.0, "ε is multiplied by this after every episode (1 = no decay).", low=0.0, low_open=True, high=1.0)
     q_init: float = hp(0.0, "Initial value of every Q(s, a); optimistic values explore.", live=False)

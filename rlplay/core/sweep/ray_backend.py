@@ -11,7 +11,9 @@ makes the same seed give the same bytes).
 from __future__ import annotations
 
 import logging
+import os
 import socket
+from pathlib import Path
 from typing import Any
 
 from rlplay.core.errors import RlplayError
@@ -19,9 +21,36 @@ from rlplay.core.run.training import RunSpec
 from rlplay.core.sweep.jobs import Outcome, failed, run_one
 
 INSTALL_HINT = "pip install 'rlplay[ray]'"
+# Ray 2.60's `ray start` turns token authentication on and writes the token here; a client sends
+# it only with RAY_AUTH_MODE=token (ray.init joining a cluster does not look for it by itself).
+AUTH_FIX = ("copy the head's ~/.ray/auth_token to this machine (or set RAY_AUTH_TOKEN) and "
+            "run with RAY_AUTH_MODE=token")
 
 
-def import_ray() -> Any:
+def token_found() -> bool:
+    """A Ray token is at hand: RAY_AUTH_TOKEN, the file RAY_AUTH_TOKEN_PATH names, or ~/.ray/auth_token."""
+    if os.environ.get("RAY_AUTH_TOKEN"):
+        return True
+    path = Path(os.environ.get("RAY_AUTH_TOKEN_PATH") or Path.home() / ".ray" / "auth_token")
+    try:
+        return bool(path.read_text(encoding="utf-8").strip())
+    except OSError:
+        return False
+
+
+def send_token_if_found() -> bool:
+    """Join a cluster as `ray start` set it up: with RAY_AUTH_MODE unset and a token at hand, send
+    it (RAY_AUTH_MODE=token, inherited by the driver's processes). True: a token is sent."""
+    mode = os.environ.get("RAY_AUTH_MODE")
+    if mode is None and token_found():
+        os.environ["RAY_AUTH_MODE"] = mode = "token"
+    return (mode or "").lower() == "token"
+
+
+def import_ray(address: str | None = None) -> Any:
+    """Ray, imported; joining ``address``, a token at hand is sent (set before Ray reads its config)."""
+    if address:
+        send_token_if_found()
     try:
         import ray
     except ImportError:
@@ -33,7 +62,8 @@ class RayBackend:
     name = "ray"
 
     def __init__(self, workers: int, address: str | None = None) -> None:
-        ray = self._ray = import_ray()
+        ray = self._ray = import_ray(address)
+        sent = (os.environ.get("RAY_AUTH_MODE") or "").lower() == "token"
         self._owns = not ray.is_initialized()  # a caller's own ray.init (tests, notebooks) is kept
         if self._owns:
             if address:
@@ -43,7 +73,12 @@ class RayBackend:
                          include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
             except Exception as exc:  # an address nobody answers at, a cluster that refuses us
                 flag = f"--ray-address {address}" if address else "--backend ray"
-                raise RlplayError(f"{flag}: cannot start Ray ({' '.join(str(exc).split())})") from None
+                text = " ".join(str(exc).split())
+                if address and ("auth" in text.lower() or "Failed to connect" in text):
+                    why = "the token sent was refused" if sent else "no token was sent"
+                    raise RlplayError(f"{flag}: cannot join the Ray cluster; if it uses token authentication "
+                                      f"(Ray 2.60's `ray start` does by default), {why}: {AUTH_FIX}") from None
+                raise RlplayError(f"{flag}: cannot start Ray ({text})") from None
         self.slots = max(1, int(ray.cluster_resources().get("CPU", 1)))
         self._task = ray.remote(num_cpus=1)(run_one)
         self._in_flight: dict[Any, RunSpec] = {}

@@ -1,0 +1,1 @@
+"""`rlplay tune`: Optuna studies over a scene's settings, each trial trained through ``run_training``."""
