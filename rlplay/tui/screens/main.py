@@ -22,19 +22,14 @@ from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
+from rlplay.core.envs.labels import action_names, state_labeller
 from rlplay.core.params import specs
 from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
-from rlplay.tui.widgets.gym_views import (
-    AnsiView,
-    CartPoleView,
-    ObservationView,
-    TupleStateView,
-)
+from rlplay.tui.widgets.gym_views import gym_view
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
@@ -119,14 +114,8 @@ class MainScreen(CommandScreen):
                         grid.optimum_mode = self.optimum_mode
                         session.report_optimum = self.optimum_mode != "off"
                         yield grid
-                    elif scene.env.id.startswith("CartPole"):
-                        yield CartPoleView(id="cartpole")
-                    elif hasattr(env, "codec"):
-                        yield TupleStateView(scene.env.id, env.codec, id="tuple-state")
-                    elif (ansi := AnsiView.make(scene)) is not None:
-                        yield AnsiView(ansi, id="ansi")
                     else:
-                        yield ObservationView(observation_labels(scene.env.id), id="observation")
+                        yield gym_view(scene, env)
                 yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)

@@ -11,7 +11,7 @@ import numpy as np
 from rich.text import Text
 from textual.widget import Widget
 
-from rlplay.core.envs.labels import tuple_text
+from rlplay.core.envs.labels import observation_labels, tuple_text
 from rlplay.tui.widgets.braille import Braille
 from rlplay.tui.widgets.palette import fmt
 
@@ -19,6 +19,18 @@ X_LIMIT = 2.4  # CartPole ends when |x| passes this
 THETA_LIMIT = math.radians(12)  # or when |θ| passes this
 POLE_CELLS = 7  # pole length in rows (a cell is about twice as tall as it is wide)
 SMALL_POLE_CELLS = 4  # in terminals under 30 rows
+
+
+def gym_view(scene: Any, env: Any) -> Widget:
+    """The view that draws a gymnasium world: the playground's, and what ``rlplay record`` draws."""
+    if scene.env.id.startswith("CartPole"):
+        return CartPoleView(id="cartpole")
+    if hasattr(env, "codec"):
+        return TupleStateView(scene.env.id, env.codec, id="tuple-state")
+    ansi = AnsiView.make(scene)
+    if ansi is not None:
+        return AnsiView(ansi, id="ansi")
+    return ObservationView(observation_labels(scene.env.id), id="observation")
 
 
 def raw_observation(snap: Any) -> np.ndarray | None:
