@@ -23,9 +23,10 @@ import numpy as np
 from rlplay.core.run.training import BUDGET_FIELDS, RunSpec
 from rlplay.core.sweep.local import LocalBackend
 from rlplay.core.sweep.stats import iqm
+from rlplay.core.tune.study import SCORE_KEYS
 
 
-def scores(spec: RunSpec, seeds: list[int], backend: LocalBackend) -> list[float]:
+def scores(spec: RunSpec, seeds: list[int], backend: LocalBackend, key: str) -> list[float]:
     for seed in seeds:
         backend.submit(spec.with_(seed=seed, labels={"algo": spec.algo or "preset", "seed": seed}))
     got: dict[int, float] = {}
@@ -34,7 +35,7 @@ def scores(spec: RunSpec, seeds: list[int], backend: LocalBackend) -> list[float
             record = outcome["record"]
             if "error" in record:
                 sys.exit(f"seed {run.seed}: {record['error']}")
-            got[run.seed] = record["eval_mean_return"]
+            got[run.seed] = record[key]
     return [got[s] for s in seeds]
 
 
@@ -60,14 +61,15 @@ def main() -> None:
         rows = []
         for name, spec in contenders.items():
             t0 = time.perf_counter()
-            got = scores(spec, seeds, backend)
+            got = scores(spec, seeds, backend, SCORE_KEYS[identity["objective"]])
             rows.append((name, got, time.perf_counter() - t0))
             print(f"{name}: {' '.join(f'{s:.0f}' for s in got)}", flush=True)
     finally:
         backend.close()
-    print(f"\n{'':28} {'median':>8} {'IQM':>8} {'min':>8} {'max':>8} {'solved':>7} {'wall s':>7}")
+    print(f"\nscore: {SCORE_KEYS[identity['objective']]}")
+    print(f"{'':28} {'median':>8} {'IQM':>8} {'min':>8} {'max':>8} {'solved':>7} {'wall s':>7}")
     for name, got, wall in rows:
-        rate = f"{sum(s >= solved for s in got)}/{len(got)}" if solved is not None else "—"
+        rate = f"{sum(s >= solved for s in got)}/{len(got)}" if solved is not None and identity["objective"] == "final" else "—"
         print(f"{name:28} {np.median(got):8.1f} {iqm(got):8.1f} {min(got):8.1f} {max(got):8.1f} {rate:>7} {wall:7.0f}")
     tuned = json.loads(json.dumps({k: v for k, v in identity.items() if k in ("space", "seeds", "objective")}))
     print(f"study: {tuned}; solved level {solved}")

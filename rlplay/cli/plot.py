@@ -21,12 +21,12 @@ def run(args: Any) -> int:
     return 0
 
 
-def scene_lines(ref: str) -> tuple[float | None, float | None]:
-    """A scene's solved level and, where it has a model, its exact optimum from the start."""
+def scene_lines(ref: Any) -> tuple[float | None, float | None]:
+    """A scene's (a name, a path or a Scene) solved level and, where it has a model, its exact optimum."""
     from rlplay.core.run.session import Session
     from rlplay.core.world.scenes import load_scene
 
-    session = Session(load_scene(ref))
+    session = Session(load_scene(ref) if isinstance(ref, str) else ref)
     try:
         found = session.optimum()
         return session.scene.solved, found.best_return if found is not None else None

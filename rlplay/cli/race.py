@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import sys
+import tempfile
 import time
 from dataclasses import asdict
 from typing import Any
@@ -56,7 +57,16 @@ def _headless(args: Any, field) -> int:
         TimeElapsedColumn,
     )
 
-    race = Race(field, workers=args.workers, metrics_dir=args.metrics)
+    if args.plot:
+        from rlplay.core.sweep.figure import check_output
+
+        check_output(args.plot, "--plot")
+    if args.tensorboard:
+        from rlplay.core.run.tensorboard import check_available
+
+        check_available(args.tensorboard)
+    metrics = args.metrics or (tempfile.mkdtemp(prefix="rlplay-race-") if args.plot or args.tensorboard else None)
+    race = Race(field, workers=args.workers, metrics_dir=metrics)
     t0 = time.perf_counter()
     bar = Progress(TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[steps]:,} steps"),
                    TimeElapsedColumn(), console=Console(stderr=True), disable=args.quiet, refresh_per_second=4)
@@ -76,6 +86,8 @@ def _headless(args: Any, field) -> int:
     finally:
         race.close()
     rows = [race.row(c) for c in range(len(field))]
+    if metrics:
+        _export(args, metrics, scene)
     if args.json:
         print(json.dumps({"scene": scene.name, "solved": scene.solved, "seeds": list(field[0].seeds),
                           "wall_seconds": round(time.perf_counter() - t0, 2),
@@ -83,3 +95,27 @@ def _headless(args: Any, field) -> int:
     else:
         print(table_text(rows, scene.solved))
     return 1 if any(row.errors for row in rows) else 0
+
+
+def _export(args: Any, metrics: str, scene: Any) -> None:
+    """--tensorboard and --plot from the runs' metrics files (a folder of their own without --metrics)."""
+    from pathlib import Path
+
+    if args.tensorboard:
+        from rlplay.core.run.tensorboard import TensorBoardRun
+
+        for file in sorted(Path(metrics).glob("*.jsonl")):
+            board = TensorBoardRun(args.tensorboard, file.stem.replace("__", ","))
+            board.rows(file.read_text(encoding="utf-8"))
+            board.close()
+    if args.plot:
+        from rlplay.cli.plot import scene_lines
+        from rlplay.core.sweep.figure import load_groups, plot
+
+        solved, optimum = scene_lines(scene)
+        print(f"figure: {plot(load_groups([metrics]), args.plot, solved=solved, optimum=optimum)}", file=sys.stderr)
+    if not args.metrics:
+        import shutil
+
+        shutil.rmtree(metrics, ignore_errors=True)
+

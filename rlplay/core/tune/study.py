@@ -73,12 +73,12 @@ class TuneSpec:
     def start_values(self) -> dict[str, Any]:
         """The preset's values (with the fixed flags) of the searched settings, where inside the space:
         the first trial, so the study starts from what the scene does."""
-        _, _, typed = self.base.check()
-        scene = self.base.scene()
-        from rlplay.core import agents
-
-        algo = self.base.algo or scene.algo
-        preset = {**agents.make_config(algo, {**(dict(scene.agent) if algo == scene.algo else {}), **typed}).__dict__}
+        scene, algo, typed = self.base.check()
+        session = self.base.session((scene, algo, typed))  # its settings: the preset's as a session takes them
+        try:
+            preset = session.hyperparameters()
+        finally:
+            session.close()
         out = {}
         for d in self.space:
             value = preset.get(d.name)
