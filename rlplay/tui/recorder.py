@@ -14,6 +14,7 @@ from typing import Any, Iterable
 from rich.console import Console
 from rich.segment import Segment
 from textual.app import App, ComposeResult
+from textual.containers import Vertical
 from textual.widgets import Static
 
 from rlplay.core.envs.gridworld import GridWorld
@@ -37,15 +38,15 @@ class RecordApp(App):
     def compose(self) -> ComposeResult:
         env = self.session.env
         yield Static(id="caption")
-        view = GridView(env) if isinstance(env, GridWorld) else gym_view(self.session.scene, env)
-        view.id = "world"
-        yield view
+        self.view = GridView(env) if isinstance(env, GridWorld) else gym_view(self.session.scene, env)
+        with Vertical(id="world"):
+            yield self.view
 
     def show(self, step: Step) -> None:
         s = self.session
         self.query_one("#caption", Static).update(
             f"episode {step.episode} · step {step.step} · return {step.ret:g} · {s.algo} (greedy) · {s.scene.title}")
-        self.query_one("#world").show(step.snapshot)
+        self.view.show(step.snapshot)
 
     def screen_runs(self) -> Screen:
         """The composed screen, as runs of (text, foreground, background, bold)."""

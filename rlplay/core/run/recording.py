@@ -14,6 +14,7 @@ import dataclasses
 import io
 import json
 import os
+import unicodedata
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -114,6 +115,17 @@ def find_font() -> str:
     raise RlplayError("--out: no monospace font found (apt-get install fonts-dejavu-core, or pip install matplotlib)")
 
 
+_BRAILLE_DOTS = ((0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2), (0, 3), (1, 3))  # bit i: (column, row)
+
+
+def _braille(draw: Any, bits: int, x: int, y: int, w: int, h: int, fill: RGB) -> None:
+    r = max(1.0, w / 6)
+    for i, (dx, dy) in enumerate(_BRAILLE_DOTS):
+        if bits >> i & 1:
+            cx, cy = x + w * (0.3 + 0.4 * dx), y + h * (0.14 + 0.24 * dy)
+            draw.ellipse((cx - r, cy - r, cx + r, cy + r), fill=fill)
+
+
 def gif_bytes(screens: list[Screen], width: int, height: int, fps: float, font_size: int = 14) -> bytes:
     """The screens as an animated GIF, a cell per character in a monospace font (Pillow)."""
     try:
@@ -121,7 +133,8 @@ def gif_bytes(screens: list[Screen], width: int, height: int, fps: float, font_s
     except ImportError:
         raise RlplayError(f"--out: Pillow is not installed; {INSTALL_HINT}") from None
     font = ImageFont.truetype(find_font(), font_size)
-    bold = font
+    bold = ImageFont.truetype(find_font().replace("Mono.ttf", "Mono-Bold.ttf"), font_size) if os.path.isfile(
+        find_font().replace("Mono.ttf", "Mono-Bold.ttf")) else font
     left, top, right, bottom = font.getbbox("█")
     cell_w, cell_h = round(font.getlength("M")), bottom - min(top, 0) + 2
     images = []
@@ -132,12 +145,16 @@ def gif_bytes(screens: list[Screen], width: int, height: int, fps: float, font_s
             col = 0
             for text, fg, bg, is_bold in line:
                 for ch in text:
+                    if unicodedata.combining(ch):  # a mark takes no cell (Pillow's plain layout can't place it)
+                        continue
                     if col >= width:
                         break
                     x, y = col * cell_w, row * cell_h
                     if bg is not None:
                         draw.rectangle((x, y, x + cell_w - 1, y + cell_h - 1), fill=bg)
-                    if ch != " ":
+                    if 0x2800 < ord(ch) <= 0x28FF:  # braille: its dots drawn, as fonts seldom have them
+                        _braille(draw, ord(ch) - 0x2800, x, y, cell_w, cell_h, fg or FOREGROUND)
+                    elif ch != " ":
                         draw.text((x, y), ch, font=bold if is_bold else font, fill=fg or FOREGROUND)
                     col += 1
         images.append(image.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE))
