@@ -48,24 +48,24 @@ class RecordApp(App):
             f"episode {step.episode} · step {step.step} · return {step.ret:g} · {s.algo} (greedy) · {s.scene.title}")
         self.view.show(step.snapshot)
 
-    def screen_runs(self) -> Screen:
-        """The composed screen, as runs of (text, foreground, background, bold)."""
-        width, height = self.size
-        console = Console(width=width, height=height, color_system="truecolor", force_terminal=True, record=False)
-        update = self.screen._compositor.render_update(full=True)  # what export_screenshot draws
-        lines = Segment.split_and_crop_lines(console.render(update, console.options), width, pad=True)
-        screen: Screen = []
-        for line in list(lines)[:height]:
-            runs = []
-            for segment in line:
-                text = segment.text.replace("\n", "")
-                if segment.control or not text:
-                    continue
-                style = segment.style
-                runs.append((text, _rgb(style.color if style else None),
-                             _rgb(style.bgcolor if style else None), bool(style and style.bold)))
-            screen.append(runs)
-        return screen
+def screen_runs(app: App) -> Screen:
+    """The app's composed screen (what ``export_screenshot`` draws), as runs of (text, fg, bg, bold)."""
+    width, height = app.size
+    console = Console(width=width, height=height, color_system="truecolor", force_terminal=True, record=False)
+    update = app.screen._compositor.render_update(full=True)
+    lines = Segment.split_and_crop_lines(console.render(update, console.options), width, pad=True)
+    screen: Screen = []
+    for line in list(lines)[:height]:
+        runs = []
+        for segment in line:
+            text = segment.text.replace("\n", "")
+            if segment.control or not text:
+                continue
+            style = segment.style
+            runs.append((text, _rgb(style.color if style else None),
+                         _rgb(style.bgcolor if style else None), bool(style and style.bold)))
+        screen.append(runs)
+    return screen
 
 
 def _rgb(colour: Any) -> RGB | None:
@@ -84,7 +84,7 @@ def record_screens(session: Session, steps: Iterable[Step], size: tuple[int, int
             for step in steps:
                 app.show(step)
                 await pilot.pause()
-                screens.append(app.screen_runs())
+                screens.append(screen_runs(app))
         return screens
 
     return asyncio.run(draw())

@@ -71,6 +71,10 @@ class MainScreen(CommandScreen):
         _key("a", "choose_algorithm", "algorithm", show=False),
         _key("x", "race", "race", title="Race",
              help="Race this agent against another algorithm or settings, on several seeds"),
+        _key("g", "save_screen", "save screen", show=False, title="Save screen",
+             help="The screen as SVG and the reward plot's data as CSV, next to the scene"),
+        _key("m", "record_episode", "record", show=False, title="Record episode",
+             help="Record the next episode as an asciinema cast"),
     ]
 
     def __init__(self) -> None:
@@ -190,6 +194,8 @@ class MainScreen(CommandScreen):
             grid.set_optimum(snap.optimum, snap.optimum_report)
         for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state"):
             widget.show(snap)  # type: ignore[attr-defined]
+        if self.capture is not None:  # `m`: this draw is a frame of the recorded episode
+            self.call_after_refresh(self._capture, snap)
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
         shown = dict(snap.hyperparameters)
         if snap.epsilon is not None and "epsilon" in shown:
@@ -323,6 +329,22 @@ class MainScreen(CommandScreen):
     def action_race(self) -> None:
         self._acted()
         self.rl_app.ask_race()
+
+    capture = None  # the episode `m` records (rlplay/tui/captures.py)
+
+    def action_save_screen(self) -> None:
+        from rlplay.tui.captures import save_screen
+
+        save_screen(self)
+
+    def action_record_episode(self) -> None:
+        from rlplay.tui.captures import EpisodeCapture
+
+        self.capture = EpisodeCapture(self)
+
+    def _capture(self, snap: "Snapshot") -> None:
+        if self.capture is not None and self.capture.frame(snap):
+            self.capture = None
 
     def action_help(self) -> None:
         self._acted()
