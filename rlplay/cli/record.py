@@ -13,7 +13,7 @@ from rlplay.core.errors import RlplayError
 def run(args: Any) -> int:
     from rlplay.core.run.recording import cast_text, gif_bytes, greedy_snapshots
     from rlplay.core.run.session import Session
-    from rlplay.core.sweep.store import write_atomic
+    from rlplay.core.paths import write_atomic
 
     kind = os.path.splitext(args.out)[1].lower()
     if kind not in (".cast", ".gif"):

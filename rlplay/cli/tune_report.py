@@ -35,13 +35,18 @@ def best_table(spec: Any, study: Any, rows: int) -> Any:
 
 
 def importances(study: Any) -> dict[str, float]:
-    """Optuna's own importances (fANOVA); empty with fewer than two finished trials or one setting."""
+    """Optuna's own importances (``get_param_importances``, its default evaluator); empty with fewer
+    than two finished trials."""
+    import warnings
+
     import optuna
 
     if len(_done(study)) < 2:
         return {}
     try:
-        return dict(optuna.importance.get_param_importances(study))
+        with warnings.catch_warnings():  # few trials: Optuna warns that its quantiles coincide
+            warnings.simplefilter("ignore")
+            return dict(optuna.importance.get_param_importances(study))
     except (RuntimeError, ValueError):  # e.g. every trial drew the same value
         return {}
 
@@ -51,7 +56,7 @@ def summary(spec: Any, study: Any, best: Path | None) -> dict[str, Any]:
 
     done = _done(study)
     states = [t.state for t in study.get_trials(deepcopy=False)]
-    return {"scene": spec.base.scene_name, "algo": spec.base.algo, "trials": len(states), "complete": len(done),
+    return {"scene": spec.base.scene_text.name, "algo": spec.base.algo, "trials": len(states), "complete": len(done),
             "pruned": states.count(TrialState.PRUNED), "failed": states.count(TrialState.FAIL),
             "best_trial": study.best_trial.number if done else None,
             "best_value": study.best_value if done else None,
@@ -74,7 +79,7 @@ def report(spec: Any, study: Any, best: Path | None) -> None:
     settings = ", ".join(f"{k} = {_fmt(v)}" for k, v in s["best_params"].items())
     console.print(f"best: trial {s['best_trial']}, score {s['best_value']:.2f}: {settings}", highlight=False)
     if s["importances"]:
-        console.print("importance (Optuna's fANOVA): "
+        console.print("importance (Optuna's get_param_importances): "
                       + ", ".join(f"{k} {v:.2f}" for k, v in s["importances"].items()), highlight=False)
     chart = history_chart(s["history"], console.is_terminal)
     if chart:

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from rlplay.core.run.recording import Screen, cast_text
-from rlplay.core.sweep.store import write_atomic
+from rlplay.core.paths import write_atomic
 from rlplay.tui.recorder import screen_runs
 
 MAX_FRAMES = 5000  # a never-ending episode stops recording here

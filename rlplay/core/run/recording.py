@@ -23,7 +23,9 @@ import numpy as np
 from rlplay.core.envs import make_env, step_limit
 from rlplay.core.errors import RlplayError
 from rlplay.core.run.evaluation import FINAL, episode_seed
-from rlplay.core.run.session import EVAL_CAP, Session, Snapshot
+from rlplay.core.run.greedy import EVAL_CAP
+from rlplay.core.run.session import Session
+from rlplay.core.run.snapshot import Snapshot
 
 RGB = tuple[int, int, int]
 Run = tuple[str, RGB | None, RGB | None, bool]  # text, foreground, background (None: the terminal's), bold
@@ -56,9 +58,9 @@ def greedy_snapshots(session: Session, episodes: int, seed: int | None = None) -
 
     def snap(obs: Any, steps: int, ret: float, trail: list[int]) -> Snapshot:
         raw = getattr(env, "last_raw", None)
-        extra = {"raw_obs": np.asarray(raw, dtype=np.float64)} if raw is not None else {}
         return dataclasses.replace(base, obs=obs, episode_steps=steps, episode_return=ret, view=agent.view(obs),
-                                   trail=tuple(trail), extra=extra, last_step=None)
+                                   trail=tuple(trail), last_step=None,
+                                   raw_obs=None if raw is None else np.asarray(raw, dtype=np.float64))
 
     try:
         for i in range(episodes):

@@ -23,7 +23,8 @@ import numpy as np
 from rlplay.core.errors import RlplayError
 from rlplay.core.sweep.grid import config_labels
 from rlplay.core.sweep.stats import Curve, binned_returns, iqm, iqm_band, y_limits
-from rlplay.core.sweep.store import IDENTITY, SweepDir, write_atomic
+from rlplay.core.paths import write_atomic
+from rlplay.core.sweep.store import IDENTITY, SweepDir
 
 INSTALL_HINT = "pip install 'rlplay[plot]'"
 FORMATS = (".png", ".svg", ".pdf")

@@ -21,7 +21,8 @@ from rlplay.core.errors import RlplayError
 from rlplay.core.run.training import BUDGET_FIELDS, RunSpec
 from rlplay.core.sweep.runner import Backend, run_sweep
 from rlplay.core.sweep.stats import iqm
-from rlplay.core.sweep.store import SweepDir, write_atomic
+from rlplay.core.paths import write_atomic
+from rlplay.core.sweep.store import SweepDir
 from rlplay.core.tune.space import Dimension
 
 INSTALL_HINT = "pip install 'rlplay[tune]'"
@@ -63,8 +64,8 @@ class TuneSpec:
 
     def identity(self) -> dict[str, Any]:
         """What makes two studies the same study (DIR/tune.json; --resume compares it)."""
-        return {"scene": self.base.scene_name,
-                "scene_sha256": hashlib.sha256(self.base.scene_text.encode("utf-8")).hexdigest(),
+        return {"scene": self.base.scene_text.name,
+                "scene_sha256": hashlib.sha256(self.base.scene_text.text.encode("utf-8")).hexdigest(),
                 "algo": self.base.algo, "settings": {name: value for name, _, value in self.base.settings},
                 "space": [d.to_json() for d in self.space], "seeds": self.seeds, "objective": self.objective,
                 "sampler": self.sampler, "pruner": self.pruner, "study_seed": self.study_seed,
@@ -200,7 +201,7 @@ def best_scene_text(spec: TuneSpec, best: dict[str, Any]) -> str:
     from rlplay.core import agents
     from rlplay.core.params import specs
 
-    doc = tomlkit.parse(spec.base.scene_text)
+    doc = tomlkit.parse(spec.base.scene_text.text)
     if algo != scene.algo:  # another algorithm keeps the settings it shares with the preset, as a session does
         shared = specs(agents.agent_class(algo).Config)
         kept = tomlkit.table()
