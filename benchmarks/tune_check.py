@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import random
+import signal
 import sys
 import time
 from pathlib import Path
@@ -44,18 +45,24 @@ def main() -> None:
     parser.add_argument("study")
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seed-list", help="these seeds (comma-separated) instead of fresh random ones: to finish a check")
+    parser.add_argument("--only", help="only this contender: preset, start or tuned")
     args = parser.parse_args()
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # the finally below then closes the workers
     folder = Path(args.study)
     identity = json.loads((folder / "tune.json").read_text())
     budget = {k: identity["budget"].get(k) for k in BUDGET_FIELDS}
     fixed = tuple((name, f"--set {name}", value) for name, value in identity["settings"].items())
-    seeds = sorted(random.SystemRandom().sample(range(10_000, 1_000_000), args.seeds))
+    seeds = ([int(s) for s in args.seed_list.split(",")] if args.seed_list
+             else sorted(random.SystemRandom().sample(range(10_000, 1_000_000), args.seeds)))
     print(f"{identity['scene']} · {identity['algo']} · fresh seeds: {' '.join(map(str, seeds))}")
     contenders = {"preset": RunSpec.from_scene(identity["scene"], algo=identity["algo"], **budget)}
     if fixed:
         contenders["start " + " ".join(f"{n}={v}" for n, _, v in fixed)] = contenders["preset"].with_(settings=fixed)
     contenders["tuned (best.toml)"] = RunSpec.from_scene(str(folder / "best.toml"), **budget)
     solved = contenders["preset"].scene().solved
+    if args.only:
+        contenders = {k: v for k, v in contenders.items() if k.startswith(args.only)}
     backend = LocalBackend(args.workers)
     try:
         rows = []
@@ -65,7 +72,7 @@ def main() -> None:
             rows.append((name, got, time.perf_counter() - t0))
             print(f"{name}: {' '.join(f'{s:.0f}' for s in got)}", flush=True)
     finally:
-        backend.close()
+        backend.close(abort=True)
     print(f"\nscore: {SCORE_KEYS[identity['objective']]}")
     print(f"{'':28} {'median':>8} {'IQM':>8} {'min':>8} {'max':>8} {'solved':>7} {'wall s':>7}")
     for name, got, wall in rows:

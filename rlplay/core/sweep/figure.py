@@ -126,7 +126,7 @@ def plot(groups: list[RunGroup], out: str, *, x: str = "steps", smooth: int = 1,
              "grid.alpha": 0.3, "legend.frameon": False, "savefig.dpi": 200, "figure.figsize": (6.0, 3.6)}
     with plt.rc_context(style):
         fig, ax = plt.subplots()
-        drawn = []
+        drawn, tops = [], []  # tops: the evaluations, which the y range must show too
         for i, group in enumerate(groups):
             colour = f"C{i % 10}"
             binned = binned_returns(group.texts, x=x, smooth=smooth)
@@ -140,6 +140,7 @@ def plot(groups: list[RunGroup], out: str, *, x: str = "steps", smooth: int = 1,
             if low is not None:
                 ax.fill_between(ends, low, high, color=colour, alpha=0.2, lw=0)
             ex, ey = evaluation_points(group.texts, x)
+            tops += list(ey)
             if len(ex):
                 ax.plot(ex, ey, "o", color=colour, ms=3.5, mfc="white", mew=1.0)
         lines = [(optimum if optimum is not None else next((g.optimum for g in groups if g.optimum is not None), None),
@@ -151,13 +152,15 @@ def plot(groups: list[RunGroup], out: str, *, x: str = "steps", smooth: int = 1,
         for value, name, colour, dash, offset in lines:  # offset: the label above (+) or below (-) its line
             if value is not None:
                 ax.axhline(value, color=colour, lw=0.9, ls=dash, zorder=0)
-                ax.annotate(f"{name} {value:g}", (1.0, value), xycoords=("axes fraction", "data"),
-                            xytext=(-2, offset), textcoords="offset points", ha="right",
+                ax.annotate(f"{name} {value:g}", (0.0, value), xycoords=("axes fraction", "data"),
+                            xytext=(3, offset), textcoords="offset points", ha="left",
                             va="bottom" if offset > 0 else "top", fontsize=7,
                             color=colour)
         clip = y_limits(drawn, bands=True) if drawn else None
         if clip is not None:  # a deep start (the cliff's first episodes) would flatten the rest
-            ax.set_ylim(*clip)
+            marks = [v for v, *_ in lines if v is not None] + tops
+            high = max([clip[1], *marks])
+            ax.set_ylim(clip[0], high + 0.04 * (high - clip[0]))
         ax.set_xlabel("env steps" if x == "steps" else "episodes")
         ax.set_ylabel("return" + (f" (moving mean of {smooth} episodes)" if smooth > 1 else ""))
         ax.set_title(title or "return: IQM over seeds, 95% bootstrap CI; points: greedy evaluations", fontsize=9)
