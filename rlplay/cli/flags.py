@@ -98,3 +98,17 @@ def add_output_flags(p: argparse.ArgumentParser, *, plot: bool) -> None:
     p.add_argument("--tensorboard", metavar="DIR", help="log scalars for TensorBoard into DIR, one TensorBoard run per run")
     if plot:
         p.add_argument("--plot", metavar="FILE", help="write the learning curves as a figure (.png, .svg or .pdf), as `rlplay plot` does")
+
+
+def check_backend(args: argparse.Namespace, workers: int) -> None:
+    """--workers, --backend and --ray-address together, before anything starts (Ray imported, its token set)."""
+    from rlplay.core.errors import RlplayError
+
+    if workers < 1:
+        raise RlplayError(f"--workers: expected a whole number >= 1, got {workers}")
+    if args.ray_address and args.backend != "ray":
+        raise RlplayError("--ray-address: only with --backend ray")
+    if args.backend == "ray":
+        from rlplay.core.sweep.ray_backend import import_ray
+
+        import_ray(args.ray_address)

@@ -11,13 +11,11 @@ import json
 import os
 import re
 import shutil
-import signal
 import sys
 import threading
 from typing import Any
 
-from rlplay.cli.flags import sweep_spec
-from rlplay.core.errors import RlplayError
+from rlplay.cli.flags import check_backend, sweep_spec
 from rlplay.core.sweep.grid import run_id
 from rlplay.core.sweep.local import default_workers
 from rlplay.core.sweep.stats import (
@@ -36,22 +34,9 @@ MARKERS = "*+ox#@%&=$"  # when the chart can't be coloured (not a terminal), sha
 
 
 def run(args: Any) -> int:
-    stop = threading.Event()
-    previous = signal.getsignal(signal.SIGINT)
+    from rlplay.cli.stopping import run_stoppable
 
-    def on_sigint(signum, frame):  # first Ctrl-C: stop; second: abort at once
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    signal.signal(signal.SIGINT, on_sigint)
-    try:
-        return _sweep(args, stop)
-    except KeyboardInterrupt:
-        print("aborted: the runs in flight were killed; finished runs are kept", file=sys.stderr)
-        return 130
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    return run_stoppable(_sweep, args, "finished runs")
 
 
 def _sweep(args: Any, stop: threading.Event) -> int:
@@ -60,14 +45,7 @@ def _sweep(args: Any, stop: threading.Event) -> int:
     spec = sweep_spec(args)
     runs = spec.check()
     workers = default_workers() if args.workers is None else args.workers
-    if workers < 1:
-        raise RlplayError(f"--workers: expected a whole number >= 1, got {workers}")
-    if args.ray_address and args.backend != "ray":
-        raise RlplayError("--ray-address: only with --backend ray")
-    if args.backend == "ray":
-        from rlplay.core.sweep.ray_backend import import_ray
-
-        import_ray(args.ray_address)
+    check_backend(args, workers)
     if args.plot:
         from rlplay.core.sweep.figure import check_output
 

@@ -7,7 +7,6 @@ journal, exit 130; ``--resume`` carries on. Ctrl-C again: the workers are killed
 from __future__ import annotations
 
 import json
-import signal
 import sys
 import threading
 from pathlib import Path
@@ -17,22 +16,9 @@ from rlplay.core.errors import RlplayError
 
 
 def run(args: Any) -> int:
-    stop = threading.Event()
-    previous = signal.getsignal(signal.SIGINT)
+    from rlplay.cli.stopping import run_stoppable
 
-    def on_sigint(signum, frame):
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    signal.signal(signal.SIGINT, on_sigint)
-    try:
-        return _tune(args, stop)
-    except KeyboardInterrupt:
-        print("aborted: the runs in flight were killed; finished trials are kept", file=sys.stderr)
-        return 130
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    return run_stoppable(_tune, args, "finished trials")
 
 
 def tune_spec(args: Any):
@@ -66,15 +52,10 @@ def _tune(args: Any, stop: threading.Event) -> int:
     from rlplay.core.tune.study import open_study, run_study, write_best
 
     spec = tune_spec(args)
-    workers = min(default_workers() if args.workers is None else args.workers, spec.seeds)
-    if workers < 1:
-        raise RlplayError(f"--workers: expected a whole number >= 1, got {workers}")
-    if args.ray_address and args.backend != "ray":
-        raise RlplayError("--ray-address: only with --backend ray")
-    if args.backend == "ray":
-        from rlplay.core.sweep.ray_backend import import_ray
+    from rlplay.cli.flags import check_backend
 
-        import_ray(args.ray_address)
+    workers = min(default_workers() if args.workers is None else args.workers, spec.seeds)
+    check_backend(args, workers)
     folder = Path(args.out)
     study = open_study(spec, folder, resume=args.resume)
     live = _Live(spec, study, quiet=args.quiet or args.json)

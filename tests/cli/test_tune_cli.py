@@ -73,3 +73,28 @@ def test_default_spaces_come_from_hp_metadata():
     assert mc == {"gamma", "epsilon", "epsilon_min", "epsilon_decay"}
     chosen = search_space(agents.agent_class("dqn").Config, ["loss=huber,mse", "batch_size=32:128"], "dqn")
     assert [(d.name, d.choices, d.integer) for d in chosen] == [("loss", ("huber", "mse"), False), ("batch_size", None, True)]
+
+
+@pytest.mark.slow
+def test_ctrl_c_keeps_finished_trials_exits_130_and_resume_carries_on(tmp_path):
+    import signal
+    import subprocess
+    import time
+
+    from cli_support import RLPLAY
+
+    out = tmp_path / "study"
+    args = [*RLPLAY, "tune", *TUNE, "--trials", "50", "--out", str(out)]
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+    deadline = time.monotonic() + 240
+    while not (out / "trials" / "0002").exists():  # two trials finished, a third under way
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.2)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "--resume" in stderr
+    kept = [t for t in journal_trials(out) if t.state.is_finished() and t.state != optuna.trial.TrialState.FAIL]
+    assert len(kept) >= 2
+    resumed = summary(rlplay("tune", *TUNE, "--trials", str(len(kept) + 1), "--out", str(out), "--resume", timeout=300))
+    assert resumed["complete"] + resumed["pruned"] == len(kept) + 1
