@@ -39,6 +39,7 @@ def test_a_study_runs_resumes_and_writes_a_best_toml_that_train_runs(tmp_path):
     resumed = summary(rlplay("tune", *TUNE, "--trials", "5", "--out", str(out), "--resume", timeout=300))
     assert resumed["trials"] == 5
     assert [t.params for t in journal_trials(out)[:3]] == [t.params for t in trials]  # kept, not rerun
+    assert not [t for t in journal_trials(out)[3:] if t.params in [u.params for u in trials]]  # new draws, not the first ones again
     best = out / "best.toml"
     text = best.read_text()
     for name, value in resumed["best_params"].items():

@@ -123,12 +123,15 @@ def open_study(spec: TuneSpec, folder: Path, *, resume: bool) -> Any:
     except OSError as exc:
         raise RlplayError(f"--out {folder}: cannot create the folder ({exc.strerror})") from None
     write_atomic(marker, json.dumps(identity, indent=2) + "\n")
-    sampler = (optuna.samplers.TPESampler(seed=spec.study_seed) if spec.sampler == "tpe"
-               else optuna.samplers.RandomSampler(seed=spec.study_seed))
     pruner = optuna.pruners.MedianPruner(n_startup_trials=3) if spec.pruner == "median" else optuna.pruners.NopPruner()
     storage = JournalStorage(JournalFileBackend(str(folder / JOURNAL)))
-    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, sampler=sampler, pruner=pruner,
-                                direction="maximize", load_if_exists=True)
+    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, pruner=pruner, direction="maximize",
+                                load_if_exists=True)
+    # Seeded, and on a resumed study seeded past the trials it has: a sampler that starts again from
+    # the same seed would draw the first session's settings again.
+    seed = spec.study_seed + len(study.trials)
+    study.sampler = (optuna.samplers.TPESampler(seed=seed) if spec.sampler == "tpe"
+                     else optuna.samplers.RandomSampler(seed=seed))
     for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
         study.tell(trial.number, state=optuna.trial.TrialState.FAIL)  # left by a stopped session
     if not study.trials:
