@@ -16,7 +16,8 @@ from rlplay.cli.parser import build_parser
 COMMANDS = {"play": "play", "edit": "edit", "train": "train", "sweep": "sweep", "serve": "serve",
             "race": "race", "eval": "evaluate", "scenes": "scenes", "check": "scenes:check",
             "algos": "algos", "new-agent": "new_agent", "grade": "grade",
-            "challenge": "challenge", "challenges": "challenge:listing"}
+            "challenge": "challenge", "challenges": "challenge:listing",
+            "plot": "plot", "record": "record", "tune": "tune"}
 
 
 def main(argv: list[str] | None = None) -> int:

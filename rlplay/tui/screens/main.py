@@ -22,7 +22,7 @@ from textual.widgets import Header
 
 from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.envs.labels import action_names, observation_labels, state_labeller
+from rlplay.core.envs.labels import action_names, state_labeller
 from rlplay.core.params import specs
 from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
@@ -30,15 +30,9 @@ from rlplay.tui.human_play import HumanPlay, draw_path, toggle_play
 from rlplay.tui.keys import CommandScreen
 from rlplay.tui.screens.main_keys import MAIN_KEYS
 from rlplay.tui.widgets.agent_panel import AgentPanel
-from rlplay.tui.widgets.approx_views import approx_view
 from rlplay.tui.widgets.challenge_panel import ChallengePanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
-from rlplay.tui.widgets.gym_views import (
-    AnsiView,
-    CartPoleView,
-    ObservationView,
-    TupleStateView,
-)
+from rlplay.tui.widgets.world_views import gym_view
 from rlplay.tui.widgets.inspector import StepInspector
 from rlplay.tui.widgets.internals_panel import InternalsPanel
 from rlplay.tui.widgets.key_bar import KeyBar
@@ -98,16 +92,8 @@ class MainScreen(CommandScreen):
                         grid.optimum_mode = self.optimum_mode
                         session.report_optimum = self.optimum_mode != "off"
                         yield grid
-                    elif scene.env.id.startswith("CartPole"):
-                        yield CartPoleView(id="cartpole")
-                    elif (drawing := approx_view(scene)) is not None:
-                        yield drawing
-                    elif hasattr(env, "codec"):
-                        yield TupleStateView(scene.env.id, env.codec, id="tuple-state")
-                    elif (ansi := AnsiView.make(scene)) is not None:
-                        yield AnsiView(ansi, id="ansi")
                     else:
-                        yield ObservationView(observation_labels(scene.env.id), id="observation")
+                        yield gym_view(scene, env)
                 yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
@@ -194,6 +180,8 @@ class MainScreen(CommandScreen):
             grid.set_optimum(snap.optimum, snap.optimum_report)
         for widget in self.query("#grid, #cartpole, #approx, #ansi, #observation, #tuple-state"):
             widget.show(snap)  # type: ignore[attr-defined]
+        if self.capture is not None:  # `m`: this draw is a frame of the recorded episode
+            self.call_after_refresh(self._capture, snap)
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
         shown = dict(snap.hyperparameters)
         if snap.epsilon is not None and "epsilon" in shown:
@@ -346,6 +334,22 @@ class MainScreen(CommandScreen):
         self.toggle_class("-internals")
         for panel in self.query(InternalsPanel):
             panel.refresh()
+
+    capture = None  # the episode `R` records (rlplay/tui/captures.py)
+
+    def action_save_screen(self) -> None:
+        from rlplay.tui.captures import save_screen
+
+        save_screen(self)
+
+    def action_record_episode(self) -> None:
+        from rlplay.tui.captures import EpisodeCapture
+
+        self.capture = EpisodeCapture(self)
+
+    def _capture(self, snap: "Snapshot") -> None:
+        if self.capture is not None and self.capture.frame(snap):
+            self.capture = None
 
     def action_help(self) -> None:
         self._acted()

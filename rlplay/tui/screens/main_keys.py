@@ -37,4 +37,8 @@ MAIN_KEYS = [
          help="A deep agent's training from inside: sparklines of loss, gradient norm, KL, ..."),
     _key("m", "human_mode", "you play", title="You play", help="Take the actions yourself; the agent learns from them"),
     _key("g", "greedy_path", "greedy path", title="Greedy path", help="Draw the greedy policy's path, its loop found"),
-    ]
+        _key("f", "save_screen", "save screen", show=False, title="Save screen",
+         help="The screen as SVG and the reward plot's data as CSV, next to the scene"),
+    _key("R", "record_episode", "record", show=False, title="Record episode",
+         help="Record the next episode as an asciinema cast"),
+]

@@ -1,0 +1,26 @@
+"""Which view draws a gymnasium world: the playground's choice, and what ``rlplay record`` draws."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual.widget import Widget
+
+from rlplay.core.envs.labels import observation_labels
+from rlplay.tui.widgets.approx_views import approx_view
+from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
+
+
+def gym_view(scene: Any, env: Any) -> Widget:
+    """CartPole's cart, a function-approximation world's drawing, a Tuple state's parts, an env's
+    own text rendering, or else the observation's numbers."""
+    if scene.env.id.startswith("CartPole"):
+        return CartPoleView(id="cartpole")
+    if (drawing := approx_view(scene)) is not None:
+        return drawing
+    if hasattr(env, "codec"):
+        return TupleStateView(scene.env.id, env.codec, id="tuple-state")
+    ansi = AnsiView.make(scene)
+    if ansi is not None:
+        return AnsiView(ansi, id="ansi")
+    return ObservationView(observation_labels(scene.env.id), id="observation")
