@@ -207,19 +207,22 @@ def test_cycles_are_reported_with_the_file_and_line_of_each_import():
 
 def test_only_the_dispatch_table_reaches_a_command_module():
     # rlplay/cli/<command>.py: each imported only when its command runs, by name from the lazy
-    # table in rlplay/cli/__init__.py; their shared flags are in rlplay.cli.flags, every command's
-    # arguments in rlplay.cli.parser.
+    # table in rlplay/cli/__init__.py. What they share (rlplay.cli.flags, the parser in
+    # rlplay.cli.parser, ...) are modules of the package that are not commands.
     from rlplay.cli import COMMANDS
 
-    commands = {f"rlplay.cli.{p.stem}" for p in (PACKAGE / "cli").glob("*.py") if p.stem not in ("__init__", "flags", "parser")}
-    assert {f"rlplay.cli.{target.partition(':')[0]}" for target in COMMANDS.values()} == commands
+    commands = {f"rlplay.cli.{target.partition(':')[0]}" for target in COMMANDS.values()}
+    modules = {f"rlplay.cli.{p.stem}" for p in (PACKAGE / "cli").glob("*.py") if p.stem != "__init__"}
+    assert len(commands) > 8 and commands <= modules  # every command in the table has its module
+    # The rest are what commands share (flags, the parser, Ctrl-C handling, ...): never a command.
+    assert "rlplay.cli.flags" in modules - commands and "rlplay.cli.parser" in modules - commands
     files = package_modules()
     edges = import_edges(files, base=PACKAGE.parent)
     # No static import of a command anywhere, rlplay/cli/__init__.py included (its table is lazy).
     assert [f"{e.where}: {e.source} imports {e.target}" for e in edges if e.target in commands] == []
-    # From their own package, commands take only the shared flags.
+    # From their own package, commands take only what is shared, never the table itself.
     assert [f"{e.where}: {e.source} imports {e.target}" for e in edges if e.source in commands
-            and (e.target == "rlplay.cli" or e.target.startswith("rlplay.cli.")) and e.target != "rlplay.cli.flags"] == []
+            and e.target == "rlplay.cli"] == []
     # Nor by name (importlib.import_module("rlplay.cli.train")) from anywhere but the table.
     named = re.compile(r"\brlplay\.cli\.(\w+)")
     by_name = [f"{path.relative_to(PACKAGE.parent)}: {node.value!r}" for module, path in files.items() if module != "rlplay.cli"

@@ -109,10 +109,9 @@ def _export(args: Any, metrics: str, scene: Any) -> None:
             board.rows(file.read_text(encoding="utf-8"))
             board.close()
     if args.plot:
-        from rlplay.cli.plot import scene_lines
-        from rlplay.core.sweep.figure import load_groups, plot
+        from rlplay.core.sweep.figure import load_groups, plot, reference_lines
 
-        solved, optimum = scene_lines(scene)
+        solved, optimum = reference_lines(scene)
         print(f"figure: {plot(load_groups([metrics]), args.plot, solved=solved, optimum=optimum)}", file=sys.stderr)
     if not args.metrics:
         import shutil

@@ -171,3 +171,16 @@ def plot(groups: list[RunGroup], out: str, *, x: str = "steps", smooth: int = 1,
         plt.close(fig)
     write_atomic(Path(out), buffer.getvalue())
     return out
+
+
+def reference_lines(ref: Any) -> tuple[float | None, float | None]:
+    """A scene's (a name, a path or a Scene) solved level and, where it has a model, its exact optimum."""
+    from rlplay.core.run.session import Session
+    from rlplay.core.world.scenes import load_scene
+
+    session = Session(load_scene(ref) if isinstance(ref, str) else ref)
+    try:
+        found = session.optimum()
+        return session.scene.solved, found.best_return if found is not None else None
+    finally:
+        session.close()
