@@ -26,6 +26,9 @@ ALGORITHMS: dict[str, str] = {
     "q-lambda": "rlplay.core.agents.q_lambda:QLambda",
     "dyna-q": "rlplay.core.agents.dyna_q:DynaQ",
     "monte-carlo": "rlplay.core.agents.monte_carlo:MonteCarlo",
+    "epsilon-greedy": "rlplay.core.agents.epsilon_greedy:EpsilonGreedy",
+    "ucb": "rlplay.core.agents.ucb:UCB",
+    "gradient-bandit": "rlplay.core.agents.gradient_bandit:GradientBandit",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

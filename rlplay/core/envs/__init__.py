@@ -13,12 +13,17 @@ from rlplay.core.world.scenes import GridSpec, Scene
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
 ENV_ID = "rlplay/GridWorld-v0"
+# The book's worlds that are not grids, by gymnasium id (scenes name them with kind = "gym").
+BOOK_ENVS = {
+    "rlplay/Bandit-v0": "rlplay.core.envs.bandit:Bandit",
+}
 
 
 def register() -> None:
-    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` work."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")
+    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` and the book's worlds work."""
+    for env_id, entry_point in {ENV_ID: "rlplay.core.envs.gridworld:GridWorld", **BOOK_ENVS}.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point)
 
 
 def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:

@@ -22,6 +22,7 @@ from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
 
 from rlplay.core.world.scenes import STEPS, GridSpec, Scene, load_scene
+from rlplay.core.world.teleport import TELEPORT
 
 Transition = tuple[float, int, float, bool]  # (probability, next_state, reward, terminated)
 
@@ -61,12 +62,16 @@ class GridWorld(gym.Env):
         nj = min(max(j + dj, 0), self.ncols - 1)
         if self.cells[ni][nj].kind == "wall":
             ni, nj = i, j
+        bumped = (ni, nj) == (i, j) and direction != "stay"
         for _ in range(push):  # the wind, one cell at a time
             if ni == 0 or self.cells[ni - 1][nj].kind == "wall":
                 break
             ni -= 1
         cell = self.cells[ni][nj]
-        reward = self.spec_grid.step_reward if cell.reward is None else cell.reward
+        # A teleport cell's own reward is for leaving it; it is entered as floor is.
+        reward = self.spec_grid.step_reward if cell.reward is None or cell.on_enter == TELEPORT else cell.reward
+        if bumped and (ni, nj) == (i, j) and self.spec_grid.bump_reward is not None:
+            reward = self.spec_grid.bump_reward
         if cell.on_enter == "restart":
             return self.start_state, reward, False
         return ni * self.ncols + nj, reward, cell.on_enter == "end"
@@ -90,6 +95,11 @@ class GridWorld(gym.Env):
                 for a in range(len(actions)):
                     if cell.on_enter == "end":  # absorbing, as in FrozenLake
                         P[s][a] = [(1.0, s, 0.0, True)]
+                        continue
+                    if cell.on_enter == TELEPORT:  # every action lands on the target (Example 3.5)
+                        ti, tj = cell.target
+                        reward = self.spec_grid.step_reward if cell.reward is None else cell.reward
+                        P[s][a] = [(1.0, ti * self.ncols + tj, reward, False)]
                         continue
                     # Intended move, or one of the two perpendicular ones (neighbours in `actions`).
                     moves = [(1.0 - slip if b == a else slip / 2.0, b) for b in ((a - 1) % 4, a, (a + 1) % 4)] if slip > 0 else [(1.0, a)]

@@ -20,6 +20,7 @@ class EpisodeRecord:
     steps: int  # cumulative env steps at the end of this episode
     terminated: bool  # False: truncated (time limit) or stopped by hand
     loss: float | None = None
+    optimal: bool | None = None  # bandits: the arm pulled was a best one (the env's info["optimal"])
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -28,6 +29,8 @@ class EpisodeRecord:
         out = {k: d[k] for k in ("episode", "return", "length", "epsilon", "steps", "terminated")}
         if self.loss is not None:
             out["loss"] = self.loss
+        if self.optimal is not None:
+            out["optimal"] = self.optimal
         return out
 
 

@@ -93,11 +93,12 @@ class Session:
         if self._tracks_trail:
             self.trail.append(int(self.obs))
 
-    def _finish_episode(self, terminated: bool) -> EpisodeRecord:
+    def _finish_episode(self, terminated: bool, info: Mapping[str, Any] | None = None) -> EpisodeRecord:
         record = EpisodeRecord(
             episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
             epsilon=self.agent.epsilon, steps=self.total_steps, terminated=terminated,
             loss=self._loss_sum / self._loss_n if self._loss_n else None,
+            optimal=info.get("optimal") if info else None,
         )
         self.stats.add(record)
         self.agent.end_episode()
@@ -120,7 +121,7 @@ class Session:
     def _step(self) -> StepResult:
         obs = self.obs
         action = self.agent.act(obs)
-        next_obs, reward, terminated, truncated, _ = self.env.step(action)
+        next_obs, reward, terminated, truncated, info = self.env.step(action)
         t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
         update = self.agent.learn(t)
         if update.loss is not None:
@@ -130,7 +131,7 @@ class Session:
         self.episode_steps += 1
         self.episode_return += t.reward
         if terminated or truncated:
-            return StepResult(t, update, self._finish_episode(t.terminated))
+            return StepResult(t, update, self._finish_episode(t.terminated, info))
         self.obs = next_obs
         if self._tracks_trail:
             self.trail.append(int(next_obs))

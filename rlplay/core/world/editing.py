@@ -29,6 +29,7 @@ from rlplay.core.world.scenes import (
     CELL_TYPES,
     DEFAULT_LEGEND,
     ON_ENTER,
+    TELEPORT,
     CellType,
     Scene,
     bundled_names,
@@ -129,7 +130,7 @@ class SceneDraft:
                 reward = entry.get("reward", base.reward)
                 on_enter = entry.get("on_enter", base.on_enter)
                 self.legend[char] = CellType(kind, float(reward) if isinstance(reward, (int, float)) else None,
-                                             on_enter if on_enter in ON_ENTER else base.on_enter)
+                                             on_enter if on_enter in ON_ENTER + (TELEPORT,) else base.on_enter)
         try:
             self.scene: Scene | None = parse_scene(self.text(), source=self.source, name=self.name)
             self.problem: SceneError | None = None

@@ -16,9 +16,10 @@ from typing import Any, Mapping
 
 from rlplay.core.errors import SceneError
 from rlplay.core.paths import refuse_module_id
+from rlplay.core.world.teleport import TELEPORT, check_targets, read_target
 
 CELL_TYPES = ("floor", "wall", "start", "goal", "hole", "cliff")
-ON_ENTER = ("end", "restart", "none")
+ON_ENTER = ("end", "restart", "none")  # what the editor's `o` cycles through
 DIRECTIONS = {"up": (-1, 0), "right": (0, 1), "down": (1, 0), "left": (0, -1)}
 # King's moves (Exercise 6.9): the four directions and the four diagonals, clockwise from up,
 # and optionally a ninth action that stays put (only the wind moves the agent then).
@@ -34,6 +35,7 @@ class CellType:
     kind: str
     reward: float | None = None  # None: the scene's step_reward
     on_enter: str = "none"
+    target: tuple[int, int] | None = None  # teleport cells: where every action from them lands (0-based)
 
 
 DEFAULT_LEGEND: dict[str, CellType] = {
@@ -59,6 +61,8 @@ class GridSpec:
     wind: tuple[int, ...] | None = None  # upward push per column (Example 6.5); None: no wind
     stochastic_wind: bool = False  # where there is wind, it is one less or one more a third of the time each
     moves: str = "four"  # "four", "king" (8 actions, Exercise 6.9) or "king+stay" (a 9th that stays put)
+    bump_reward: float | None = None  # a move into the edge or a wall (the agent stays): None: the cell's own reward
+    continuing: bool = False  # no goal: episodes end only at max_steps (Example 3.5)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -195,6 +199,8 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
         keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
     )
+    if isinstance(env, GridSpec) and env.continuing and max_steps is None:
+        r.fail("max_steps", "missing; a continuing world (env.continuing) ends its episodes only there")
     if scene.stop_on_solved and scene.solved is None:
         r.fail("train.stop_on_solved", "needs train.solved, the level an evaluation must reach")
     if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
@@ -208,7 +214,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
 
 
 def _grid(r: "_Reader", t: dict) -> GridSpec:
-    r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions", "moves", "wind", "stochastic_wind"))
+    r.keys("env.", t, ("kind", "map", "legend", "step_reward", "slip", "actions", "moves", "wind", "stochastic_wind", "bump_reward", "continuing"))
     raw = r.get(t, "map", str, prefix="env.")
     rows = tuple(line.strip() for line in raw.strip("\n").splitlines() if line.strip())
     if not rows:
@@ -220,13 +226,14 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
             r.fail(where, "expected a single non-space character as the key")
         if not isinstance(entry, dict):
             r.fail(where, f"expected a table like {{ type = \"goal\", reward = 1 }}, got {entry!r}")
-        r.keys(where + ".", entry, ("type", "reward", "on_enter"))
+        r.keys(where + ".", entry, ("type", "reward", "on_enter", "target"))
         kind = r.get(entry, "type", str, prefix=where + ".", choices=CELL_TYPES)
         base = next((c for c in DEFAULT_LEGEND.values() if c.kind == kind), CellType(kind))
         legend[char] = CellType(
             kind=kind,
             reward=r.get(entry, "reward", float, prefix=where + ".", default=base.reward),
-            on_enter=r.get(entry, "on_enter", str, prefix=where + ".", default=base.on_enter, choices=ON_ENTER),
+            on_enter=r.get(entry, "on_enter", str, prefix=where + ".", default=base.on_enter, choices=ON_ENTER + (TELEPORT,)),
+            target=read_target(r, entry, where),
         )
     width = len(rows[0])
     for i, row in enumerate(rows, 1):
@@ -237,6 +244,7 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
             if ch not in legend:
                 r.fail("env.map", f"row {i}, column {j}: unknown cell {ch!r}; expected one of {' '.join(legend)} (or add it to env.legend)",
                        ((i - 1, j - 1),))
+    check_targets(r, rows, legend)
     starts = [(i, j) for i, row in enumerate(rows) for j, ch in enumerate(row) if legend[ch].kind == "start"]
     if not starts:
         r.fail("env.map", "no start cell; expected exactly one (S)")
@@ -260,10 +268,10 @@ def _grid(r: "_Reader", t: dict) -> GridSpec:
         step_reward=r.get(t, "step_reward", float, prefix="env.", default=0.0),
         slip=slip, actions=actions, wind=_wind(r, t, width, len(rows)),
         stochastic_wind=r.get(t, "stochastic_wind", bool, prefix="env.", default=False), moves=moves,
-    )
+        bump_reward=r.get(t, "bump_reward", float, prefix="env.", default=None), continuing=r.get(t, "continuing", bool, prefix="env.", default=False))
     if spec.stochastic_wind and spec.wind is None:
         r.fail("env.stochastic_wind", "needs env.wind, the strength of the wind in each column")
-    if not _goal_reachable(spec, starts[0]):
+    if not spec.continuing and not _goal_reachable(spec, starts[0]):
         i, j = starts[0]
         r.fail("env.map", f"no goal is reachable from the start (row {i + 1}, column {j + 1}); expected a path to a G cell",
                ((i, j),))
@@ -303,7 +311,7 @@ def _goal_reachable(spec: GridSpec, start: tuple[int, int]) -> bool:
             cell = spec.legend[spec.rows[ni][nj]]
             if cell.kind == "goal":
                 return True
-            if cell.kind == "wall" or cell.on_enter != "none":
+            if cell.kind == "wall" or cell.on_enter not in ("none", TELEPORT):
                 continue
             seen.add((ni, nj))
             todo.append((ni, nj))

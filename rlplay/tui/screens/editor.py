@@ -31,7 +31,7 @@ LABELS = {"title": "title", "description": "about", "step_reward": "step reward"
 CHECK_FIELDS = {"title": "title", "description": "description", "env.step_reward": "step_reward",
                 "env.slip": "slip", "max_steps": "max_steps", "env.moves": "moves",
                 "env.stochastic_wind": "stochastic_wind", "env.wind": "wind"}
-ENTERING = {"end": "ends the episode", "restart": "back to S", "none": "carries on"}
+ENTERING = {"end": "ends the episode", "restart": "back to S", "none": "carries on", "teleport": "every move lands on its target"}
 HELP = (
     "Under the map is what `rlplay check` says about the world: it must be valid to play or save. "
     "A cell's reward, when empty, is its type's default. In a setting, type then press enter; escape "

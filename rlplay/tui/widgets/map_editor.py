@@ -164,7 +164,9 @@ class MapEditor(Widget, can_focus=True):
         from rlplay.core.world.scenes import ON_ENTER
 
         cell = self.draft.cell(*self.cursor)
-        after = ON_ENTER[(ON_ENTER.index(cell.on_enter) + 1) % len(ON_ENTER)] if cell is not None else "none"
+        # A teleport cell (made in the file, with its target) cycles on to "none".
+        known = cell is not None and cell.on_enter in ON_ENTER
+        after = ON_ENTER[(ON_ENTER.index(cell.on_enter) + 1) % len(ON_ENTER)] if known else "none"
         self._edit(lambda: self.draft.set_cell(*self.cursor, on_enter=after))
 
     def action_resize(self, what: str, change: int) -> None:
