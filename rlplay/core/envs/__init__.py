@@ -34,6 +34,9 @@ def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
     """
     if isinstance(scene.env, GridSpec):
         return GridWorld(scene)
+    if scene.env.id in BOOK_ENVS:  # ours, checked by the tests: no checker wrappers on every step
+        env = gym.make(scene.env.id, disable_env_checker=True, **dict(scene.env.kwargs)).unwrapped
+        return gym.wrappers.TimeLimit(env, scene.max_steps) if scene.max_steps else env
     extra = {"max_episode_steps": scene.max_steps} if scene.max_steps else {}
     env = gym.make(scene.env.id, **dict(scene.env.kwargs), **extra)
     if discrete_obs and isinstance(env.observation_space, gym.spaces.Box):

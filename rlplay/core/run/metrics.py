@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,10 +23,10 @@ class EpisodeRecord:
     optimal: bool | None = None  # bandits: the arm pulled was a best one (the env's info["optimal"])
 
     def to_json(self) -> dict:
-        d = asdict(self)
-        d["return"] = d.pop("ret")
-        # Fixed key order, so the same run writes the same bytes.
-        out = {k: d[k] for k in ("episode", "return", "length", "epsilon", "steps", "terminated")}
+        # Fixed key order, so the same run writes the same bytes; built by hand, not by asdict(),
+        # which deep-copies and cost more than a bandit's whole step.
+        out = {"episode": self.episode, "return": self.ret, "length": self.length, "epsilon": self.epsilon,
+               "steps": self.steps, "terminated": self.terminated}
         if self.loss is not None:
             out["loss"] = self.loss
         if self.optimal is not None:

@@ -9,12 +9,13 @@ same metrics, byte for byte, wherever it runs.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, TextIO
 
 from rlplay.core.errors import DivergenceError, HyperparameterError, RlplayError
 from rlplay.core.optimum import compare_agent
@@ -22,6 +23,13 @@ from rlplay.core.run.evaluation import EvalPlan, EvalRecord, eval_plan
 from rlplay.core.run.metrics import EpisodeRecord
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, SceneText
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(scene_text: SceneText) -> Scene:
+    """A worker runs many runs of one scene: it reads and checks the scene once (scenes are immutable)."""
+    return scene_text.parse()
+
 
 # The RunSpec fields that say how long a run trains and how it is evaluated (None: the scene's own):
 # the flags train, sweep and race share, and what a sweep passes to every run unchanged.
@@ -54,7 +62,7 @@ class RunSpec:
 
     # --- what the run will be --------------------------------------------------------------
     def scene(self) -> Scene:
-        return self.scene_text.parse()
+        return _parsed(self.scene_text)
 
     def check(self, scene: Scene | None = None) -> tuple[Scene, str, dict[str, Any]]:
         """Validate everything without building envs or agents: (scene, algo, typed settings).
@@ -126,13 +134,13 @@ class RunSpec:
         return session
 
 
-def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str | None = None,
+def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str | TextIO | None = None,
                  save: str | None = None, stop: threading.Event | Callable[[], bool] | None = None,
                  on_episode: Callable[[EpisodeRecord], None] | None = None) -> dict[str, Any]:
     """Train, keep the best state if asked, save, evaluate on fresh seeds; the JSON summary.
 
     ``metrics``: a JSON-lines file, one line per episode and one per evaluation (those have an
-    ``"eval"`` key). A divergence ends the run with ``summary["error"]`` set; Ctrl-C (``stop``)
+    ``"eval"`` key), or a text stream to write them to (left open). A divergence ends the run with ``summary["error"]`` set; Ctrl-C (``stop``)
     ends it with ``summary["interrupted"]``. Bad input raises RlplayError before anything runs.
     """
     session = session or spec.session()
@@ -144,7 +152,7 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
             raise RlplayError(f"--save {save}: cannot write to {folder}")
     try:
-        out = open(metrics, "w", encoding="utf-8") if metrics else None
+        out = open(metrics, "w", encoding="utf-8") if isinstance(metrics, str) and metrics else metrics
     except OSError as exc:
         raise RlplayError(f"--metrics {metrics}: cannot write ({exc.strerror})") from None
 
@@ -168,7 +176,7 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         diverged = exc
     finally:
         train_seconds = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)
-        if out is not None:
+        if out is not None and out is not metrics:
             out.close()
     interrupted = bool(stop.is_set() if isinstance(stop, threading.Event) else stop and stop())
     best = session.restore_best() if evals.plan.keep_best else None

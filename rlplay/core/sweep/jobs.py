@@ -1,16 +1,15 @@
 """A sweep's job: what a worker does with one run, and the outcome it sends back.
 
 :func:`run_one` is the whole of a worker's job: ``run_training`` on the spec it was sent (the
-scene's text travels in the spec), the metrics file written to a temporary folder on the
-worker's own disk and returned as bytes with the summary. The driver alone writes into
+scene's text travels in the spec), the metrics file written in memory and returned as bytes
+with the summary. The driver alone writes into
 ``--out`` (:class:`~rlplay.core.sweep.store.SweepDir`), so on a cluster the workers need no
 shared disk, and both backends share one code path for results.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from typing import Any, Callable
 
 from rlplay.core.errors import RlplayError
@@ -27,14 +26,13 @@ def run_one(spec: RunSpec, stop: Callable[[], bool] | None = None) -> Outcome:
     for a run that failed. ``stop``: a run stopped by it comes back with ``"interrupted": true``
     (the sweep discards it; it runs again on --resume).
     """
-    with tempfile.TemporaryDirectory(prefix="rlplay-run-") as folder:
-        path = os.path.join(folder, "metrics.jsonl")
-        try:
-            summary = run_training(spec, metrics=path, stop=stop)
-        except Exception as exc:  # a bad setting found late, a bug: recorded, and the sweep goes on
-            return failed(spec, exc)
-        with open(path, "rb") as f:
-            metrics = f.read()
+    # In memory, not a file: truncating a reused file costs ext4 a flush, more than a short run's training.
+    buffer = io.StringIO()
+    try:
+        summary = run_training(spec, metrics=buffer, stop=stop)
+    except Exception as exc:  # a bad setting found late, a bug: recorded, and the sweep goes on
+        return failed(spec, exc)
+    metrics = buffer.getvalue().encode("utf-8")
     return {"record": {"run_id": run_id(spec.labels), "labels": dict(spec.labels), **summary}, "metrics": metrics}
 
 

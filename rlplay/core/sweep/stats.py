@@ -15,6 +15,7 @@ IQM is computed here the way ``trim_mean`` does it.
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
@@ -71,8 +72,20 @@ class Curve:
     runs: int
 
 
+# An episode line as EpisodeRecord.to_json writes it: its return and steps read without parsing
+# the whole line (a sweep of 2,000 bandit runs reads two million of them).
+EPISODE_LINE = re.compile(rb'^\{"episode": \d+, "return": ([^,]+), "length": \d+, "epsilon": [^,]+, "steps": (\d+)', re.M)
+
+
 def episode_returns(metrics_text: str) -> tuple[np.ndarray, np.ndarray]:
     """(env steps at each episode's end, its return) from a --metrics file; evaluation lines skipped."""
+    data = metrics_text.encode("utf-8")
+    found = EPISODE_LINE.findall(data)
+    if len(found) == data.count(b'{"episode": '):  # every episode line has the usual layout
+        if not found:
+            return np.zeros(0), np.zeros(0)
+        returns, steps = zip(*found)
+        return np.array(steps, dtype=float), np.array([float(r) for r in returns], dtype=float)
     steps, returns = [], []
     for line in metrics_text.splitlines():
         if line.strip():
