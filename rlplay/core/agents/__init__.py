@@ -29,6 +29,9 @@ ALGORITHMS: dict[str, str] = {
     "epsilon-greedy": "rlplay.core.agents.epsilon_greedy:EpsilonGreedy",
     "ucb": "rlplay.core.agents.ucb:UCB",
     "gradient-bandit": "rlplay.core.agents.gradient_bandit:GradientBandit",
+    "td-prediction": "rlplay.core.agents.td_prediction:TDPrediction",
+    "mc-prediction": "rlplay.core.agents.td_prediction:MCPrediction",
+    "n-step-sarsa": "rlplay.core.agents.n_step_sarsa:NStepSarsa",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

@@ -16,6 +16,8 @@ ENV_ID = "rlplay/GridWorld-v0"
 # The book's worlds that are not grids, by gymnasium id (scenes name them with kind = "gym").
 BOOK_ENVS = {
     "rlplay/Bandit-v0": "rlplay.core.envs.bandit:Bandit",
+    "rlplay/RandomWalk-v0": "rlplay.core.envs.random_walk:RandomWalk",
+    "rlplay/Gambler-v0": "rlplay.core.envs.gambler:Gambler",
 }
 
 
