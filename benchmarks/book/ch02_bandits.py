@@ -1,0 +1,184 @@
+"""Chapter 2, the 10-armed testbed: Figures 2.2–2.5 and the parameter study of Figure 2.6.
+
+rlplay's runs go through ``rlplay sweep`` (one run per seed, every pull a metrics line that says
+whether it was optimal); the reference is an independent implementation here, all runs at once in
+numpy, on problems of its own. Both print the average reward and the % optimal action at a few
+points of the curve (each a mean over a window of pulls), the book's reading beside them.
+
+    python benchmarks/book_figures.py --only 2.2,2.3,2.4,2.5,2.6 --bandit-runs 2000
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rlplay.core.world.scenes import load_scene
+
+K, STEPS = 10, 1000
+WINDOWS = ((1, 1), (2, 10), (91, 100), (491, 500), (991, 1000))  # pulls averaged for each point shown
+
+
+def options(parser) -> None:
+    parser.add_argument("--bandit-runs", type=int, default=2000, help="runs per configuration (the book: 2,000)")
+    parser.add_argument("--bandit-study-runs", type=int, default=200, help="runs per point of Figure 2.6")
+    parser.add_argument("--workers", type=int, default=None)
+
+
+# --- rlplay: through `rlplay sweep` ----------------------------------------------------------------
+def scene_file(folder: str, mean: float) -> str:
+    """The bundled bandit scene, with the testbed's q* drawn around ``mean`` (Figure 2.5: 4)."""
+    text = load_scene("bandit").text
+    if mean:
+        text = text.replace("[env.kwargs]\nk = 10", f"[env.kwargs]\nk = 10\nmean = {mean}")
+    path = os.path.join(folder, f"bandit-mean{mean:g}.toml")
+    Path(path).write_text(text)
+    return path
+
+
+def rlplay_curves(algo: str, settings: dict[str, str], runs: int, mean: float, args) -> dict[str, np.ndarray]:
+    """Mean reward and % optimal per pull over ``runs`` seeds, read from the sweep's metrics files."""
+    with tempfile.TemporaryDirectory(prefix="rlplay-bandit-") as folder:
+        out = os.path.join(folder, "out")
+        cmd = [sys.executable, "-m", "rlplay", "sweep", scene_file(folder, mean), "--algo", algo, "--seeds", f"0-{runs - 1}",
+               "--episodes", str(STEPS), "--out", out, "--quiet", "--json"]
+        cmd += [x for name, value in settings.items() for x in ("--set", f"{name}={value}")]
+        if args.workers:
+            cmd += ["--workers", str(args.workers)]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise SystemExit(f"rlplay sweep failed: {done.stderr.strip()[-500:]}")
+        rewards, optimal = np.zeros(STEPS), np.zeros(STEPS)
+        n = 0
+        for name in os.listdir(os.path.join(out, "metrics")):
+            lines = [json.loads(line) for line in Path(out, "metrics", name).read_text().splitlines()]
+            rewards += [row["return"] for row in lines]
+            optimal += [row["optimal"] for row in lines]
+            n += 1
+    return {"reward": rewards / n, "optimal": 100 * optimal / n}
+
+
+# --- the reference: the testbed in numpy, every run at once -------------------------------------------
+def reference_curves(method: str, params: dict, runs: int, mean: float, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    q_star = rng.normal(mean, 1.0, (runs, K))
+    best = q_star.argmax(axis=1)
+    q = np.full((runs, K), float(params.get("q_init", 0.0)))
+    n = np.zeros((runs, K))
+    h, baseline = np.zeros((runs, K)), np.zeros(runs)
+    rows = np.arange(runs)
+    rewards, optimal = np.zeros(STEPS), np.zeros(STEPS)
+    for t in range(STEPS):
+        if method == "gradient":
+            pi = np.exp(h - h.max(axis=1, keepdims=True))
+            pi /= pi.sum(axis=1, keepdims=True)
+            a = (pi.cumsum(axis=1) > rng.random((runs, 1))).argmax(axis=1)
+        else:
+            score = q if method == "epsilon" else np.where(n == 0, np.inf, q + params["c"] * np.sqrt(np.log(t + 1) / np.maximum(n, 1)))
+            a = np.where(score == score.max(axis=1, keepdims=True), rng.random((runs, K)), -1).argmax(axis=1)  # random ties
+            if method == "epsilon":
+                explore = rng.random(runs) < params["epsilon"]
+                a = np.where(explore, rng.integers(K, size=runs), a)
+        r = q_star[rows, a] + rng.standard_normal(runs)
+        n[rows, a] += 1
+        if method == "gradient":
+            if params["baseline"]:
+                baseline += (r - baseline) / (t + 1)
+            one_hot = np.zeros((runs, K))
+            one_hot[rows, a] = 1.0
+            h += params["alpha"] * (r - (baseline if params["baseline"] else 0.0))[:, None] * (one_hot - pi)
+        else:
+            step = params["alpha"] if params.get("alpha") else 1.0 / n[rows, a]
+            q[rows, a] += step * (r - q[rows, a])
+        rewards[t], optimal[t] = r.mean(), 100 * (a == best).mean()
+    return {"reward": rewards, "optimal": optimal}
+
+
+def window(curve: np.ndarray, first: int, last: int) -> float:
+    return float(curve[first - 1:last].mean())
+
+
+def show(name: str, ours: dict, ref: dict, book: str) -> None:
+    print(f"  {name}   (the book: {book})")
+    for key, unit in (("reward", "average reward"), ("optimal", "% optimal   ")):
+        cells = "  ".join(f"{window(ours[key], a, b):6.2f}|{window(ref[key], a, b):6.2f}" for a, b in WINDOWS)
+        print(f"    {unit} rlplay|reference at pulls 1, 2-10, 91-100, 491-500, 991-1000: {cells}")
+
+
+def compare(title: str, lines: list[tuple[str, str, dict, str, dict, str]], args, mean: float = 0.0) -> None:
+    runs = args.bandit_runs
+    print(f"{title}: {runs} runs × {STEPS} pulls each, rlplay (rlplay sweep, seeds 0-{runs - 1}) | reference (numpy, own draws)")
+    rng = np.random.default_rng()
+    for name, algo, settings, method, params, book in lines:
+        t0 = time.perf_counter()
+        ours = rlplay_curves(algo, settings, runs, mean, args)
+        ref = reference_curves(method, params, runs, mean, rng)
+        show(f"{name} ({time.perf_counter() - t0:.0f} s)", ours, ref, book)
+
+
+def figure_2_2(seeds, args) -> None:
+    compare("Figure 2.2, ε-greedy with sample averages", [
+        (f"ε = {eps}", "epsilon-greedy", {"epsilon": str(eps)}, "epsilon", {"epsilon": eps}, book)
+        for eps, book in ((0, "reward ≈ 1.0 from step 100 on, ~35% optimal"),
+                          (0.01, "reward ≈ 1.3 at 1000, ~50% optimal and rising"),
+                          (0.1, "reward ≈ 1.4 at 1000, ~80% optimal"))], args)
+
+
+def figure_2_3(seeds, args) -> None:
+    compare("Figure 2.3, optimistic initial values (α = 0.1)", [
+        ("Q1 = 5, ε = 0", "epsilon-greedy", {"epsilon": "0", "q_init": "5", "alpha": "0.1"}, "epsilon",
+         {"epsilon": 0.0, "q_init": 5.0, "alpha": 0.1}, "a spike at pull 11, then ~85% optimal"),
+        ("Q1 = 0, ε = 0.1", "epsilon-greedy", {"epsilon": "0.1", "alpha": "0.1"}, "epsilon",
+         {"epsilon": 0.1, "alpha": 0.1}, "~75-80% optimal at 1000")], args)
+
+
+def figure_2_4(seeds, args) -> None:
+    compare("Figure 2.4, UCB against ε-greedy", [
+        ("UCB c = 2", "ucb", {"c": "2"}, "ucb", {"c": 2.0}, "a spike at pull 11, reward ≈ 1.5 at 1000"),
+        ("ε-greedy ε = 0.1", "epsilon-greedy", {"epsilon": "0.1"}, "epsilon", {"epsilon": 0.1}, "reward ≈ 1.3-1.4")], args)
+
+
+def figure_2_5(seeds, args) -> None:
+    compare("Figure 2.5, the gradient bandit on q* ~ N(4, 1)", [
+        (f"α = {alpha}, {'with' if base else 'without'} baseline", "gradient-bandit",
+         {"alpha": str(alpha), "baseline": str(base).lower()}, "gradient", {"alpha": alpha, "baseline": base}, book)
+        for alpha, base, book in ((0.1, True, "~80% optimal at 1000"), (0.4, True, "~75%"),
+                                  (0.1, False, "~60%"), (0.4, False, "~30%"))], args, mean=4.0)
+
+
+STUDY = (  # Figure 2.6: each method over its parameter (powers of 2), the mean reward of the first 1000 pulls
+    ("ε-greedy ε", "epsilon-greedy", "epsilon", "epsilon", {}, [1 / 128, 1 / 64, 1 / 32, 1 / 16, 1 / 8, 1 / 4]),
+    ("gradient α", "gradient-bandit", "alpha", "gradient", {"baseline": True}, [1 / 32, 1 / 16, 1 / 8, 1 / 4, 1 / 2, 1, 2, 3]),
+    ("UCB c", "ucb", "c", "ucb", {}, [1 / 16, 1 / 8, 1 / 4, 1 / 2, 1, 2, 4]),
+    ("greedy, optimistic Q1 (α = 0.1)", "epsilon-greedy", "q_init", "epsilon", {"epsilon": 0.0, "alpha": 0.1}, [1 / 4, 1 / 2, 1, 2, 4]),
+)
+
+
+def figure_2_6(seeds, args) -> None:
+    runs = args.bandit_study_runs
+    print(f"Figure 2.6, parameter study: mean reward over the first {STEPS} pulls, {runs} runs a point, rlplay | reference"
+          " (the book: every curve peaks near 1.4-1.5; UCB highest, ε-greedy lowest)")
+    rng = np.random.default_rng()
+    for name, algo, param, method, fixed, values in STUDY:
+        cells = []
+        for value in values:
+            settings = {param: f"{value:g}", **{k: str(v).lower() if isinstance(v, bool) else f"{v:g}" for k, v in fixed.items()}}
+            ours = rlplay_curves(algo, settings, runs, 0.0, argparse_like(args, runs))
+            ref = reference_curves(method, {**fixed, param: value, **({"epsilon": fixed.get("epsilon", 0.0)} if method == "epsilon" and param != "epsilon" else {})}, runs, 0.0, rng)
+            cells.append(f"{value:g}: {ours['reward'].mean():.3f}|{ref['reward'].mean():.3f}")
+        print(f"  {name:32} " + "  ".join(cells))
+
+
+def argparse_like(args, runs: int):
+    copy = type("Args", (), dict(vars(args)))()
+    copy.bandit_runs = runs
+    return copy
+
+
+FIGURES = {"2.2": figure_2_2, "2.3": figure_2_3, "2.4": figure_2_4, "2.5": figure_2_5, "2.6": figure_2_6}
