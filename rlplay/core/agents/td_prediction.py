@@ -144,7 +144,7 @@ class TDPrediction(Agent):
 
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
         values = np.array(self.v, dtype=np.float64)
-        stats = {"rms_error": self.rms_error()} if self.exact is not None else {}
+        stats = {"rms_error": self.rms_error(), "exact": tuple(self.exact.tolist())} if self.exact is not None else {}
         return AgentView(current={"value": self.v[obs]} if obs is not None else {}, values=values, stats=stats)
 
     def state_dict(self) -> dict[str, Any]:

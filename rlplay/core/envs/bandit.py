@@ -12,6 +12,7 @@ was a best one before the pull: the metrics line of the episode carries it.
 
 from __future__ import annotations
 
+from collections import deque
 from typing import Any
 
 import gymnasium as gym
@@ -36,6 +37,8 @@ class Bandit(gym.Env):
         self.s = 0
         self.pulls = np.zeros(self.k, dtype=np.int64)
         self.last_action: int | None = None
+        self.optimal_pulls = 0
+        self.recent: deque[bool] = deque(maxlen=100)  # the last pulls: were they of a best arm?
 
     @property
     def action_names(self) -> tuple[str, ...]:
@@ -49,6 +52,8 @@ class Bandit(gym.Env):
         if seed is not None or self.q_star is None:  # a new problem; otherwise the same bandit goes on
             self.q_star = np.full(self.k, self.mean) if self.equal_start else self.np_random.normal(self.mean, 1.0, self.k)
             self.pulls[:] = 0
+            self.optimal_pulls = 0
+            self.recent.clear()
         return 0, {}
 
     def step(self, action):
@@ -60,7 +65,18 @@ class Bandit(gym.Env):
             q += self.np_random.normal(0.0, self.walk, self.k)
         self.pulls[a] += 1
         self.last_action = a
+        self.optimal_pulls += optimal
+        self.recent.append(optimal)
         return 0, reward, True, False, {"optimal": optimal}
+
+    def view_extra(self) -> dict[str, Any]:
+        """What the playground's bandit view draws (copied: the trainer goes on changing q*)."""
+        if self.q_star is None:
+            return {}
+        total = int(self.pulls.sum())
+        return {"q_star": tuple(self.q_star.tolist()), "pulls": tuple(self.pulls.tolist()),
+                "recent_optimal": sum(self.recent) / len(self.recent) if self.recent else None,
+                "optimal_share": self.optimal_pulls / total if total else 0.0}
 
     def render(self) -> str | None:
         return self.ansi() if self.render_mode == "ansi" else None

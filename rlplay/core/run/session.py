@@ -307,6 +307,7 @@ class Session:
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
             markers=tuple(stats.markers), last_step=last_step, raw_obs=self._raw_obs(),
+            world=shown() if (shown := getattr(self.env.unwrapped, "view_extra", None)) else {},
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
             kept_eval=self.evaluations.kept, optimum=self.known_optimum,

@@ -6,7 +6,7 @@ read them, so they hold copies, and their arrays are read-only.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, NamedTuple
 
 import numpy as np
@@ -50,6 +50,7 @@ class Snapshot:
     markers: tuple[tuple[int, str], ...]  # (episode, "ε=0.05") hyperparameter changes
     last_step: StepResult | None = None  # the last hand step, for the inspector
     raw_obs: Any = None  # a discretised env's own observation, so a view can draw the real state (the cart and pole)
+    world: Mapping[str, Any] = field(default_factory=dict)  # what a world's own view draws (the bandit's q*): its view_extra()
     evaluations: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (episode, greedy mean) per evaluation
     solved_at_steps: int | None = None
     best_eval: EvalRecord | None = None  # the best evaluation so far

@@ -29,6 +29,7 @@ from rlplay.tui.controls import AppControls
 from rlplay.tui.keys import CommandScreen, priority_key
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
+from rlplay.tui.widgets.book_views import book_view
 from rlplay.tui.widgets.gym_views import (
     AnsiView,
     CartPoleView,
@@ -123,6 +124,8 @@ class MainScreen(CommandScreen):
                         yield CartPoleView(id="cartpole")
                     elif hasattr(env, "codec"):
                         yield TupleStateView(scene.env.id, env.codec, id="tuple-state")
+                    elif (book := book_view(scene)) is not None:
+                        yield book
                     elif (ansi := AnsiView.make(scene)) is not None:
                         yield AnsiView(ansi, id="ansi")
                     else:
@@ -199,7 +202,7 @@ class MainScreen(CommandScreen):
         self._follow_optimum(snap)
         for grid in self.query(GridView):
             grid.set_optimum(snap.optimum, snap.optimum_report)
-        for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state"):
+        for widget in self.query("#grid, #cartpole, #ansi, #observation, #tuple-state, #book"):
             widget.show(snap)  # type: ignore[attr-defined]
         # The ε field shows the ε in use: a schedule (DQN's linear fall) moves it away from the setting.
         shown = dict(snap.hyperparameters)
