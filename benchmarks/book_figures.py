@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 MODULES = (
     "book.ch02_bandits",
     "book.ch03_gridworld",
+    "book.ch04_car_rental",
     "book.ch04_gambler",
     "book.ch05_blackjack",
     "book.ch06_random_walk",

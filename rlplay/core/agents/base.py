@@ -57,6 +57,7 @@ class World:
     action_space: gym.spaces.Discrete
     action_names: tuple[str, ...]
     model: Model | None = None  # P[s][a] = [(p, s', r, terminated), ...]
+    initial_policy: np.ndarray | None = None  # an action per state to start policy evaluation from (Example 4.2's π0)
 
     @property
     def n_actions(self) -> int:

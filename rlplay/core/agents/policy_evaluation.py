@@ -2,7 +2,7 @@
 
     V(s) ← Σ_a π(a|s) Σ_{s'} p(s'|s, a) [r + γ V(s') (1 − terminated)]
 
-The policy is the equiprobable random one, or a saved agent's greedy one
+The policy is the equiprobable random one (or the world's ``initial_policy``), or a saved agent's greedy one
 (``rlplay play --load FILE --algo policy-evaluation``); it never changes. One sweep is one
 training step (see :mod:`rlplay.core.agents.planning`) and the agent acts by π between sweeps.
 The arrows show the greedy policy for the values so far, every tied action drawn: on the book's
@@ -28,6 +28,8 @@ class PolicyEvaluation(Planner):
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed)
         self.pi = np.full((world.n_states, world.n_actions), 1.0 / world.n_actions)  # equiprobable random
+        if world.initial_policy is not None:  # the world's own starting policy (Jack's: move nothing)
+            self.pi = np.eye(world.n_actions)[np.asarray(world.initial_policy, dtype=np.int64)]
 
     def state_value(self, q: np.ndarray, states: slice | int) -> np.ndarray | float:
         return (self.pi[states] * q[states]).sum(axis=-1)

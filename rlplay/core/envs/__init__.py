@@ -18,6 +18,7 @@ BOOK_ENVS = {
     "rlplay/Bandit-v0": "rlplay.core.envs.bandit:Bandit",
     "rlplay/RandomWalk-v0": "rlplay.core.envs.random_walk:RandomWalk",
     "rlplay/Gambler-v0": "rlplay.core.envs.gambler:Gambler",
+    "rlplay/CarRental-v0": "rlplay.core.envs.car_rental:CarRental",
 }
 
 

@@ -26,6 +26,8 @@ def book_view(scene: Any) -> Widget | None:
     env_id = getattr(scene.env, "id", "")
     if env_id.startswith("rlplay/Bandit"):
         return BanditView(id="book")
+    if env_id.startswith("rlplay/CarRental"):
+        return PolicyMapView(id="book")
     if env_id.startswith(("rlplay/Gambler", "rlplay/RandomWalk")):
         return StateValuesView(ties=env_id.startswith("rlplay/Gambler"), id="book")
     return None
@@ -181,4 +183,47 @@ class StateValuesView(Widget):
                 ch = canvas.cell(r, c)
                 text.append(ch or " ", canvas.styles[r][c] if ch else "")
             text.append("\n")
+        return text
+
+
+class PolicyMapView(Widget):
+    """Jack's car rental as Figure 4.2 draws a policy: cars at the first place up the side (20 at
+    the top), at the second across, in each cell the cars moved (+: first to second); the state
+    now is boxed."""
+
+    DEFAULT_CSS = """
+    PolicyMapView { width: 1fr; height: auto; }
+    """
+    SIZE = 21
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._snap: Any = None
+
+    def show(self, snap: Any) -> None:
+        if self._snap is None or snap.version != self._snap.version:
+            self._snap = snap
+            self.refresh(layout=True)
+
+    def render(self) -> Text:
+        snap, n = self._snap, self.SIZE
+        policy = None if snap is None else (snap.view.policy if snap.view.policy is not None else snap.view.q_table)
+        if policy is None:
+            return Text("no policy yet", style="dim")
+        moves = np.asarray(policy).argmax(axis=1).reshape(n, n) - 5
+        first, second = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+        moves = np.clip(moves, -second, first)  # a move past the cars there moves them all
+        stats = snap.view.stats
+        text = Text(no_wrap=True, overflow="crop")
+        text.append(f"policy: cars moved first → second (policy updates {stats.get('policy updates', 0)}"
+                    + (", stable" if stats.get("stable") else "") + ")\n", "dim")
+        here = divmod(int(snap.obs), n) if snap.obs is not None else None
+        for i in range(n - 1, -1, -1):
+            text.append(f"{i:2} ", "dim")
+            for j in range(n):
+                m = int(moves[i, j])
+                style = "bold reverse" if here == (i, j) else "rgb(255,160,80)" if m > 0 else "rgb(120,170,255)" if m < 0 else "dim"
+                text.append(f"{m:+d}" if m else " 0", style)
+            text.append("\n")
+        text.append("   " + "".join(f"{j:2}" if j % 5 == 0 else "  " for j in range(n)) + "  cars at the second place\n", "dim")
         return text
