@@ -23,6 +23,7 @@ MODULES = (
     "book.ch04_gambler",
     "book.ch05_blackjack",
     "book.ch06_random_walk",
+    "book.ch06_max_bias",
     "book.ch07_n_step",
     "book.ch08_dyna",
     "book.ch12_traces",

@@ -32,6 +32,7 @@ ALGORITHMS: dict[str, str] = {
     "td-prediction": "rlplay.core.agents.td_prediction:TDPrediction",
     "mc-prediction": "rlplay.core.agents.td_prediction:MCPrediction",
     "n-step-sarsa": "rlplay.core.agents.n_step_sarsa:NStepSarsa",
+    "double-q": "rlplay.core.agents.double_q:DoubleQ",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

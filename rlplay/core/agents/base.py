@@ -58,6 +58,7 @@ class World:
     action_names: tuple[str, ...]
     model: Model | None = None  # P[s][a] = [(p, s', r, terminated), ...]
     initial_policy: np.ndarray | None = None  # an action per state to start policy evaluation from (Example 4.2's π0)
+    legal_actions: Sequence[int] | None = None  # per state, how many actions (0 … n − 1) it has; None: all of them
 
     @property
     def n_actions(self) -> int:

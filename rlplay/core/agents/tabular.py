@@ -53,6 +53,19 @@ class TabularAgent(Agent):
         # ties = "first" leaves every other draw, and so every result, as it was before ties existed.
         self._tie_start = np.random.default_rng([seed, 1]).integers(self.n_actions, size=world.n_states)
         self._random_ties = config.ties == "random"
+        if world.legal_actions is not None:  # some states have fewer actions (Example 6.7's A): slower paths, only here
+            self._legal = list(world.legal_actions)
+            self.epsilon_greedy, self.greedy = self._epsilon_greedy_legal, self._greedy_legal
+
+    def _epsilon_greedy_legal(self, s: int) -> int:
+        n = self._legal[s]
+        if self._uniform() < self.config.epsilon:
+            return min(int(self._uniform() * n), n - 1)
+        return self._best(self.q[s][:n])
+
+    def _greedy_legal(self, obs: Any) -> int:
+        row = self.q[obs][: self._legal[obs]]
+        return row.index(max(row))
 
     def config_changed(self, name: str) -> None:
         self._random_ties = self.config.ties == "random"

@@ -19,6 +19,7 @@ BOOK_ENVS = {
     "rlplay/RandomWalk-v0": "rlplay.core.envs.random_walk:RandomWalk",
     "rlplay/Gambler-v0": "rlplay.core.envs.gambler:Gambler",
     "rlplay/CarRental-v0": "rlplay.core.envs.car_rental:CarRental",
+    "rlplay/MaxBias-v0": "rlplay.core.envs.max_bias:MaxBias",
 }
 
 

@@ -61,6 +61,7 @@ class Session:
             action_space=self.env.action_space,
             action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
             model=getattr(unwrapped, "P", None), initial_policy=getattr(unwrapped, "initial_policy", None),
+            legal_actions=getattr(unwrapped, "legal_actions", None),
         )
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
