@@ -1,0 +1,65 @@
+"""Jack's car rental and the maximization bias: the models against their definitions, the
+double-q update against hand arithmetic, per-state actions for tabular agents."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from rlplay.core import agents
+from rlplay.core.agents import Transition, World
+from rlplay.core.envs.car_rental import SIZE, day, poisson
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import load_scene
+
+
+def test_car_rental_day_is_a_distribution_with_the_poisson_mean_rented():
+    prob, rented = day(3.0, 3.0)
+    assert np.allclose(prob.sum(axis=1), 1.0)
+    # With 20 cars in the morning almost every request is met: the expected rentals are close to 3.
+    assert (prob[20] * rented[20]).sum() == pytest.approx(3.0, abs=0.01)
+    assert poisson(4.0, 5).sum() == pytest.approx(1.0)
+    env = gym.make("rlplay/CarRental-v0").unwrapped
+    for s in (0, 220, SIZE * SIZE - 1):
+        for a in (0, 5, 10):
+            assert sum(p for p, *_ in env.P[s][a]) == pytest.approx(1.0)
+    # Moving 5 from (0, 0) moves nothing and costs nothing: it is the same as moving none.
+    assert env.P[0][10] == env.P[0][5]
+
+
+def test_max_bias_model_and_legal_actions():
+    env = gym.make("rlplay/MaxBias-v0").unwrapped
+    assert env.legal_actions == (2, 10, 1)
+    assert env.P[0][0] == [(1.0, 1, 0.0, False)] and env.P[1][7] == [(1.0, 2, -0.1, True)]
+    world = World(env.observation_space, env.action_space, env.action_names, model=env.P, legal_actions=env.legal_actions)
+    agent = agents.agent_class("q-learning")(world, agents.make_config("q-learning", {"epsilon": 1.0}), seed=0)
+    assert {agent.act(0) for _ in range(200)} == {0, 1}  # A's two actions only
+    assert len({agent.act(1) for _ in range(500)}) == 10
+
+
+def test_double_q_updates_one_table_with_the_other_ones_value():
+    env = gym.make("rlplay/MaxBias-v0").unwrapped
+    world = World(env.observation_space, env.action_space, env.action_names, model=env.P, legal_actions=env.legal_actions)
+    agent = agents.agent_class("double-q")(world, agents.make_config("double-q", {"alpha": 0.5, "gamma": 1.0}), seed=0)
+    agent.q1[1][3], agent.q2[1][3], agent.q2[1][4] = 2.0, -1.0, 5.0  # Q1 picks action 3 in B; Q2 values it at −1
+    agent._draws = [0.1]  # the coin: Q1 is updated
+    agent.learn(Transition(0, 0, 0.0, 1, False, False))
+    assert agent.q1[0][0] == pytest.approx(0.5 * -1.0)  # not Q2's max (5), not Q1's own (2)
+    agent._draws = [0.9]  # Q2's turn: Q2 picks action 4 in B, Q1 values it (0)
+    agent.learn(Transition(0, 0, 0.0, 1, False, False))
+    assert agent.q2[0][0] == 0.0 and agent.q[0][0] == pytest.approx(-0.25)
+
+
+def test_q_learning_goes_left_more_than_double_q_early_on():
+    scene = load_scene("max-bias")
+    left = {}
+    for double in (False, True):
+        count = 0
+        for seed in range(40):
+            session = Session(scene, seed=seed, params={"double": double})
+            session.run(episodes=10, publish_hz=0)
+            result = session.step()  # the 11th episode's first step: from A
+            count += result.transition.action == 0
+        left[double] = count
+    assert left[False] > left[True]
