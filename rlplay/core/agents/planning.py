@@ -26,6 +26,7 @@ import numpy as np
 from rlplay.core.agents.base import Agent, AgentView, Transition, Update, World
 from rlplay.core.params import hp
 
+KEPT_SWEEPS = (1, 2, 3, 32)  # Figure 4.3's curves
 TIE = 1e-9  # actions whose q is within TIE (relative) of the best count as tied for best
 
 
@@ -67,6 +68,7 @@ class Planner(Agent):
         self.q = np.zeros((n_s, n_a))
         self.sweeps = 0
         self.last_delta = float("inf")
+        self.kept: dict[int, np.ndarray] = {}  # V after the sweeps Figure 4.3 draws, for the views
 
     # --- what a subclass says ----------------------------------------------------------------
     def state_value(self, q: np.ndarray, states: slice | int) -> np.ndarray | float:
@@ -106,6 +108,8 @@ class Planner(Agent):
         delta = float(np.max(np.abs(self.v - old))) if old.size else 0.0
         self.sweeps += 1
         self.last_delta = delta
+        if self.sweeps in KEPT_SWEEPS:
+            self.kept[self.sweeps] = self.v.copy()
         return delta
 
     def sweep_update(self, t: Transition) -> Update:
@@ -124,7 +128,8 @@ class Planner(Agent):
 
     # --- display, save and load ----------------------------------------------------------------
     def stats(self) -> dict[str, Any]:
-        return {"sweeps": self.sweeps, "delta": self.last_delta, "converged": self.converged}
+        return {"sweeps": self.sweeps, "delta": self.last_delta, "converged": self.converged,
+                "kept": {k: tuple(v.tolist()) for k, v in self.kept.items()}}
 
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:
         return AgentView(

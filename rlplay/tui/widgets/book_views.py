@@ -3,7 +3,7 @@ Gambler's capital, the random walk) with the sweeps seen so far and every tied o
 
 They draw only what a snapshot carries (the env's ``view_extra`` and the agent's view): the
 trainer's env is never read from here. Each keeps a short history of its own (sweeps, % optimal)
-for its curves, bounded, so a frame costs the same however long the run.
+for its curves (% optimal), bounded, so a frame costs the same however long the run.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from textual.widget import Widget
 from rlplay.tui.widgets.braille import Braille
 
 SPARK = "▁▂▃▄▅▆▇█"
-KEPT_SWEEPS = (1, 2, 3, 32)  # Figure 4.3's curves, kept as they pass
 
 
 def book_view(scene: Any) -> Widget | None:
@@ -111,11 +110,7 @@ class StateValuesView(Widget):
     def show(self, snap: Any) -> None:
         if self._snap is not None and snap.version == self._snap.version:
             return
-        sweeps = snap.view.stats.get("sweeps")
-        if sweeps in KEPT_SWEEPS and snap.view.values is not None:
-            self._sweeps[sweeps] = np.array(snap.view.values)
-        if sweeps == 0:
-            self._sweeps.clear()  # reset
+        self._sweeps = dict(snap.view.stats.get("kept", {}))  # the DP agents keep V of Figure 4.3's sweeps
         self._snap = snap
         self.refresh(layout=True)
 
@@ -146,7 +141,7 @@ class StateValuesView(Widget):
             return Text("no values yet", style="dim")
         values = np.asarray(snap.view.values)[1:-1]  # the states between the two ends
         stats = snap.view.stats
-        series = [(v[1:-1], "dim", 2) for k, v in sorted(self._sweeps.items())]
+        series = [(np.asarray(v)[1:-1], "dim", 2) for k, v in sorted(self._sweeps.items())]
         exact = stats.get("exact")
         if exact is not None:
             series.append((np.asarray(exact)[1:-1], "green", 3))
