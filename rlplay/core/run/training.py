@@ -25,6 +25,7 @@ from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, SceneText
 
 
+
 @functools.lru_cache(maxsize=8)
 def _parsed(scene_text: SceneText) -> Scene:
     """A worker runs many runs of one scene: it reads and checks the scene once (scenes are immutable)."""
@@ -140,8 +141,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
     """Train, keep the best state if asked, save, evaluate on fresh seeds; the JSON summary.
 
     ``metrics``: a JSON-lines file, one line per episode and one per evaluation (those have an
-    ``"eval"`` key), or a text stream to write them to (left open). A divergence ends the run with ``summary["error"]`` set; Ctrl-C (``stop``)
-    ends it with ``summary["interrupted"]``. Bad input raises RlplayError before anything runs.
+    ``"eval"`` key), or a text stream to write them to (left open). A divergence ends the run
+    with ``summary["error"]`` set; Ctrl-C (``stop``) ends it with ``summary["interrupted"]``. Bad input raises RlplayError before anything runs.
     """
     session = session or spec.session()
     scene = session.scene
@@ -152,7 +153,7 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         if not os.path.isdir(folder) or not os.access(folder, os.W_OK):
             raise RlplayError(f"--save {save}: cannot write to {folder}")
     try:
-        out = open(metrics, "w", encoding="utf-8") if isinstance(metrics, str) and metrics else metrics
+        out = (open(metrics, "w", encoding="utf-8") if metrics else None) if isinstance(metrics, str) else metrics
     except OSError as exc:
         raise RlplayError(f"--metrics {metrics}: cannot write ({exc.strerror})") from None
 

@@ -106,11 +106,15 @@ class StateValuesView(Widget):
         self.ties = ties
         self._snap: Any = None
         self._sweeps: dict[int, np.ndarray] = {}
+        self._rms: deque[float] = deque(maxlen=200)  # the RMS error, one point per frame with new episodes
 
     def show(self, snap: Any) -> None:
         if self._snap is not None and snap.version == self._snap.version:
             return
         self._sweeps = dict(snap.view.stats.get("kept", {}))  # the DP agents keep V of Figure 4.3's sweeps
+        rms = snap.view.stats.get("rms_error")
+        if rms is not None and (self._snap is None or snap.episodes != self._snap.episodes):
+            self._rms.append(float(rms))
         self._snap = snap
         self.refresh(layout=True)
 
@@ -159,6 +163,10 @@ class StateValuesView(Widget):
             text.append("\n")
         if self.ties and snap.view.policy is not None:
             text.append_text(self._stakes(np.asarray(snap.view.policy)))
+        if self._rms:
+            history, top = list(self._rms)[-max(1, self.size.width - 22):], max(self._rms)
+            text.append(f"RMS error (≤ {top:.2f})   ", "dim")
+            text.append("".join(SPARK[min(int(v / (top or 1.0) * len(SPARK)), len(SPARK) - 1)] for v in history), "green")
         return text
 
     def _stakes(self, policy: np.ndarray) -> Text:

@@ -1,0 +1,39 @@
+"""The book's worlds in the playground: the bandit's arms and the Gambler's sweeps and tied stakes."""
+
+from __future__ import annotations
+
+from tui_support import make_app, sync, wait_for
+
+from rlplay.tui.widgets.book_views import BanditView, StateValuesView
+
+SIZE = (120, 40)
+
+
+@sync
+async def test_bandit_view_draws_every_arm_the_best_starred_and_the_pulls():
+    app = make_app("bandit", speed=2000)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: app.session.snapshot.steps > 300)
+        await pilot.press("space")
+        await app.settle()
+        await pilot.pause(0.2)
+        text = str(app.screen.query_one(BanditView).render())
+        snap = app.session.snapshot
+        assert sum(f"arm {a:2}" in text for a in range(1, 11)) == 10
+        best = max(range(10), key=lambda a: snap.extra["q_star"][a])
+        assert f"★arm {best + 1:2}" in text
+        assert f"{snap.view.stats['pulls'][best]:>6} pulls" in text
+        assert "optimal arm pulled" in text
+
+
+@sync
+async def test_gambler_view_keeps_the_first_sweeps_and_draws_ties():
+    app = make_app("gambler")
+    async with app.run_test(size=SIZE) as pilot:
+        for _ in range(3):
+            await pilot.press("n")
+        await app.settle()
+        await pilot.pause(0.2)
+        text = str(app.screen.query_one(StateValuesView).render())
+        assert "sweeps 1, 2, 3 dim" in text and "every tie" in text
