@@ -105,7 +105,7 @@ def window(curve: np.ndarray, first: int, last: int) -> float:
 
 
 def show(name: str, ours: dict, ref: dict, book: str) -> None:
-    print(f"  {name}   (the book: {book})")
+    print(f"  {name}   (the book's figure, read by eye: {book})")
     for key, unit in (("reward", "average reward"), ("optimal", "% optimal   ")):
         cells = "  ".join(f"{window(ours[key], a, b):6.2f}|{window(ref[key], a, b):6.2f}" for a, b in WINDOWS)
         print(f"    {unit} rlplay|reference at pulls 1, 2-10, 91-100, 491-500, 991-1000: {cells}")
@@ -163,7 +163,7 @@ STUDY = (  # Figure 2.6: each method over its parameter (powers of 2), the mean 
 def figure_2_6(seeds, args) -> None:
     runs = args.bandit_study_runs
     print(f"Figure 2.6, parameter study: mean reward over the first {STEPS} pulls, {runs} runs a point, rlplay | reference"
-          " (the book: every curve peaks near 1.4-1.5; UCB highest, ε-greedy lowest)")
+          " (the book's figure, read by eye: every curve peaks near 1.4-1.5; UCB highest, ε-greedy lowest)")
     rng = np.random.default_rng()
     for name, algo, param, method, fixed, values in STUDY:
         cells = []

@@ -63,8 +63,6 @@ def reference_rms(method: str, alpha: float, runs: int, episodes: int, rng, batc
                 for t, x in enumerate(states):
                     nxt = states[t + 1] if t + 1 < len(states) else None
                     target = outcome if method == "mc" or nxt is None else v[nxt]
-                    if method == "td" and nxt is None:
-                        target = outcome
                     v[x] += alpha * (target - v[x])
             rms[e] += np.sqrt(np.mean((v[1:-1] - truth) ** 2))
     return rms / runs
@@ -86,7 +84,8 @@ def example_6_2(seeds, args) -> None:
     print(f"  true    model {np.round(session.agent.exact[1:-1], 3)}  here {np.round(true_values(), 3)}")
     done = 0
     for k in (0, 1, 10, 100):
-        session.run(episodes=k - done, publish_hz=0) if k > done else None
+        if k > done:
+            session.run(episodes=k - done, publish_hz=0)
         done = k
         print(f"  after {k:3}: {np.round(session.agent.v[1:-1], 3)}  RMS {session.agent.rms_error():.3f}")
 
@@ -99,7 +98,7 @@ def curves(title: str, lines, runs: int, seeds: list[int], batch: bool, episodes
         ours = rlplay_rms(algo, alpha, seeds[:runs], episodes, batch)
         ref = reference_rms(method, alpha, runs, episodes, rng, batch)
         cells = "  ".join(f"{ours[e]:.3f}|{ref[e]:.3f}" for e in SHOWN if e <= episodes)
-        print(f"  {method.upper()} α = {alpha:<5} {cells}   (the book: {book}; {time.perf_counter() - t0:.0f} s)")
+        print(f"  {method.upper()} α = {alpha:<5} {cells}   (the book's figure, read by eye: {book}; {time.perf_counter() - t0:.0f} s)")
 
 
 def figure_6_2(seeds, args) -> None:

@@ -72,7 +72,7 @@ def figure_7_2(seeds, args) -> None:
     runs = min(args.n_step_runs, len(seeds))
     rng = np.random.default_rng()
     print(f"Figure 7.2: average RMS over the first {EPISODES} episodes and {runs} runs, rlplay | reference"
-          " (the book: n = 4 lowest, ≈ 0.25 near α 0.4; n = 1 ≈ 0.3 at its best α near 0.8; large n rise above 0.5 fast)")
+          " (the book's figure, read by eye: n = 4 lowest, ≈ 0.25 near α 0.4; n = 1 ≈ 0.3 at its best α near 0.8; large n rise above 0.5 fast)")
     print("  n     " + "  ".join(f"α={a:<9}" for a in ALPHAS))
     for n in NS:
         t0 = time.perf_counter()
