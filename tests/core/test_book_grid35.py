@@ -90,3 +90,16 @@ def test_figures_3_2_and_3_5_match_the_exact_values(algo):
     random = np.full((25, 4), 0.25) if algo == "policy-evaluation" else None
     exact = exact_values(env, 0.9, random)
     assert np.allclose(session.agent.view(None).values, exact, atol=1e-6)
+
+
+def test_the_editor_opens_grid_3_5_keeps_its_teleports_and_names_a_broken_target():
+    from rlplay.core.world.editing import SceneDraft
+
+    draft = SceneDraft.open("grid-3-5")
+    assert draft.problem is None and draft.cell(0, 1).on_enter == "teleport"
+    draft.paint(2, 2, "wall")  # an ordinary edit elsewhere: still valid, A still sends to A'
+    assert draft.problem is None and draft.scene.env.legend["A"].target == (4, 1)
+    draft.paint(4, 1, "wall")  # A' walled over: the target names itself
+    assert draft.problem is not None and draft.problem.field == "env.legend.A.target"
+    draft.undo()
+    assert draft.problem is None
