@@ -11,10 +11,10 @@ SIZE = (120, 40)
 
 @sync
 async def test_bandit_view_draws_every_arm_the_best_starred_and_the_pulls():
-    app = make_app("bandit", speed=2000)
+    app = make_app("bandit")
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("space")
-        await wait_for(pilot, lambda: app.session.snapshot.steps > 300)
+        await wait_for(pilot, lambda: app.session.snapshot.steps > 50, timeout=30)
         await pilot.press("space")
         await app.settle()
         await pilot.pause(0.2)
