@@ -21,7 +21,7 @@ async def test_bandit_view_draws_every_arm_the_best_starred_and_the_pulls():
         text = str(app.screen.query_one(BanditView).render())
         snap = app.session.snapshot
         assert sum(f"arm {a:2}" in text for a in range(1, 11)) == 10
-        best = max(range(10), key=lambda a: snap.extra["q_star"][a])
+        best = max(range(10), key=lambda a: snap.world["q_star"][a])
         assert f"★arm {best + 1:2}" in text
         assert f"{snap.view.stats['pulls'][best]:>6} pulls" in text
         assert "optimal arm pulled" in text
