@@ -28,6 +28,9 @@ from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import load_scene
 
 
+SEEDS = 3  # seeds book_figures.py gives this chapter's figures
+
+
 def expected_curve(x: np.ndarray, alpha: float, episodes: int, td: bool, marks: list[int]) -> dict[int, np.ndarray]:
     """The weights after each of ``marks`` episodes of expected updates (exact, from the model)."""
     p, r = rw.model()

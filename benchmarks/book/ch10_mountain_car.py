@@ -85,6 +85,9 @@ class BookCar:
                          for v in np.linspace(-0.07, 0.07, nv)])
 
 
+SEEDS = 3  # seeds book_figures.py gives this chapter's figures
+
+
 def rlplay_lengths(alpha: float, n: int, seed: int, episodes: int) -> tuple[list[int], Session]:
     algo = "semi-gradient-sarsa" if n == 1 else "n-step-semi-gradient-sarsa"
     params = {"alpha": alpha} if n == 1 else {"alpha": alpha, "n": n}

@@ -28,6 +28,9 @@ from rlplay.core.world.scenes import load_scene
 SHOWN = (1, 10, 50, 100, 200, 500, 1000)
 
 
+SEEDS = 20  # seeds book_figures.py gives this chapter's figures
+
+
 def book_reinforce(alpha: float, seed: int, episodes: int, alpha_w: float | None = None, cap: int = 1000) -> tuple[list[float], float]:
     """The reference: θ = (h(left), h(right)) from π(right) = 0.05, one θ step per time step."""
     rng = np.random.default_rng(seed)

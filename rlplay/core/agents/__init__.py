@@ -34,6 +34,13 @@ ALGORITHMS: dict[str, str] = {
     "gradient-mc": "rlplay.core.agents.gradient_mc:GradientMonteCarlo",
     "semi-gradient-td": "rlplay.core.agents.semi_gradient_td:SemiGradientTD",
     "reinforce-linear": "rlplay.core.agents.linear_reinforce:LinearReinforce",
+    "epsilon-greedy": "rlplay.core.agents.epsilon_greedy:EpsilonGreedy",
+    "ucb": "rlplay.core.agents.ucb:UCB",
+    "gradient-bandit": "rlplay.core.agents.gradient_bandit:GradientBandit",
+    "td-prediction": "rlplay.core.agents.td_prediction:TDPrediction",
+    "mc-prediction": "rlplay.core.agents.td_prediction:MCPrediction",
+    "n-step-sarsa": "rlplay.core.agents.n_step_sarsa:NStepSarsa",
+    "double-q": "rlplay.core.agents.double_q:DoubleQ",
 }
 
 DEEP_ALGORITHMS: dict[str, str] = {

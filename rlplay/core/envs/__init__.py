@@ -13,18 +13,22 @@ from rlplay.core.world.scenes import GridSpec, Scene
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
 ENV_ID = "rlplay/GridWorld-v0"
-# The book's small worlds that are not grids, by gymnasium id (their modules load only when made).
+# The book's worlds that are not grids, by gymnasium id (scenes name them with kind = "gym"; their
+# modules load only when made).
 BOOK_ENVS = {
     "rlplay/RandomWalk1000-v0": "rlplay.core.envs.random_walk_1000:RandomWalk1000",
     "rlplay/ShortCorridor-v0": "rlplay.core.envs.short_corridor:ShortCorridor",
+    "rlplay/Bandit-v0": "rlplay.core.envs.bandit:Bandit",
+    "rlplay/RandomWalk-v0": "rlplay.core.envs.random_walk:RandomWalk",
+    "rlplay/Gambler-v0": "rlplay.core.envs.gambler:Gambler",
+    "rlplay/CarRental-v0": "rlplay.core.envs.car_rental:CarRental",
+    "rlplay/MaxBias-v0": "rlplay.core.envs.max_bias:MaxBias",
 }
 
 
 def register() -> None:
     """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` and the book's worlds work."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")
-    for env_id, entry_point in BOOK_ENVS.items():
+    for env_id, entry_point in {ENV_ID: "rlplay.core.envs.gridworld:GridWorld", **BOOK_ENVS}.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry_point)
 
@@ -37,6 +41,9 @@ def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
     """
     if isinstance(scene.env, GridSpec):
         return GridWorld(scene)
+    if scene.env.id in BOOK_ENVS:  # ours, checked by the tests: no checker wrappers on every step
+        env = gym.make(scene.env.id, disable_env_checker=True, **dict(scene.env.kwargs)).unwrapped
+        return gym.wrappers.TimeLimit(env, scene.max_steps) if scene.max_steps else env
     extra = {"max_episode_steps": scene.max_steps} if scene.max_steps else {}
     env = gym.make(scene.env.id, **dict(scene.env.kwargs), **extra)
     if discrete_obs and isinstance(env.observation_space, gym.spaces.Box):

@@ -63,6 +63,8 @@ class Session:
             action_space=self.env.action_space,
             action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
             model=getattr(unwrapped, "P", None), bounds=scene.box,
+            initial_policy=getattr(unwrapped, "initial_policy", None),
+            legal_actions=getattr(unwrapped, "legal_actions", None),
         )
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
@@ -98,11 +100,12 @@ class Session:
         if self._tracks_trail:
             self.trail.append(int(self.obs))
 
-    def _finish_episode(self, t: Transition, update: Update) -> EpisodeRecord:
+    def _finish_episode(self, t: Transition, update: Update, info: Mapping[str, Any] | None = None) -> EpisodeRecord:
         record = EpisodeRecord(
             episode=self.stats.episodes + 1, ret=self.episode_return, length=self.episode_steps,
             epsilon=self.agent.epsilon, steps=self.total_steps, terminated=t.terminated,
             loss=self._loss_sum / self._loss_n if self._loss_n else None, actor=self._actor,
+            optimal=info.get("optimal") if info else None,
         )
         self.stats.add(record)
         try:
@@ -135,15 +138,15 @@ class Session:
             else:
                 self.agent.taken_over()
                 action, self._actor = int(chosen), "human"
-            next_obs, reward, terminated, truncated, _ = self.env.step(action)
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
             t = Transition(obs, action, float(reward), next_obs, bool(terminated), bool(truncated))
             update = self.agent.learn(t)
         except Exception as exc:  # the env's errors (action set, no transition yet) are not the agent's
             raise raised(self, "act" if action is None else "learn" if t is not None else None, exc, t)
-        return self._learned(t, update, "agent" if chosen is None else "human")
+        return self._learned(t, update, "agent" if chosen is None else "human", info)
 
-    def _learned(self, t: Transition, update: Update, actor: str = "agent") -> StepResult:
-        """The rest of a step, once the agent has learned from ``t``."""
+    def _learned(self, t: Transition, update: Update, actor: str = "agent", info: Mapping[str, Any] | None = None) -> StepResult:
+        """The rest of a step, once the agent has learned from ``t``; ``info``: the env's, for the record."""
         next_obs = t.next_obs
         if update.loss is not None:
             self._loss_sum += update.loss
@@ -152,7 +155,7 @@ class Session:
         self.episode_steps += 1
         self.episode_return += t.reward
         if t.terminated or t.truncated:
-            return StepResult(t, update, self._finish_episode(t, update), actor)
+            return StepResult(t, update, self._finish_episode(t, update, info), actor)
         self.obs = next_obs
         if self._tracks_trail:
             self.trail.append(int(next_obs))
@@ -333,6 +336,7 @@ class Session:
             steps_per_second=self._rate, hyperparameters=self.agent.hyperparameters(),
             view=view, trail=tuple(self.trail), history=stats.history.points(),
             markers=tuple(stats.markers), human_returns=tuple(stats.human), last_step=last_step, raw_obs=self._raw_obs(),
+            world=shown() if (shown := getattr(self.env.unwrapped, "view_extra", None)) else {},
             evaluations=self.evaluations.points(), solved_at_steps=self.evaluations.solved_at_steps,
             best_eval=self.evaluations.best, keeps_best=self.evaluations.plan.keep_best,
             kept_eval=self.evaluations.kept, optimum=self.known_optimum,

@@ -178,7 +178,7 @@ class MainScreen(CommandScreen):
         self._follow_optimum(snap)
         for grid in self.query(GridView):
             grid.set_optimum(snap.optimum, snap.optimum_report)
-        for widget in self.query("#grid, #cartpole, #approx, #ansi, #observation, #tuple-state"):
+        for widget in self.query("#grid, #cartpole, #approx, #ansi, #observation, #tuple-state, #book"):
             widget.show(snap)  # type: ignore[attr-defined]
         if self.capture is not None:  # `m`: this draw is a frame of the recorded episode
             self.call_after_refresh(self._capture, snap)
