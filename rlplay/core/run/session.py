@@ -62,8 +62,7 @@ class Session:
             observation_space=self.env.observation_space,
             action_space=self.env.action_space,
             action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
-            model=getattr(unwrapped, "P", None), bounds=scene.box,
-            initial_policy=getattr(unwrapped, "initial_policy", None),
+            model=getattr(unwrapped, "P", None), bounds=scene.box, initial_policy=getattr(unwrapped, "initial_policy", None),
             legal_actions=getattr(unwrapped, "legal_actions", None),
         )
         # Independent streams for env and agent, both from the one seed.
@@ -129,8 +128,7 @@ class Session:
         self.snapshot = self._make_snapshot(result)
         return result
 
-    def _step(self, chosen: int | None = None) -> StepResult:
-        """``chosen``: a person's action, taken instead of the agent's (the agent is told)."""
+    def _step(self, chosen: int | None = None) -> StepResult:  # chosen: a person's action (the agent is told)
         obs, action, t = self.obs, None, None
         try:  # free until something raises (3.11): the agent's own errors are caught at no cost
             if chosen is None:
@@ -377,7 +375,6 @@ class Session:
 
     def close(self) -> None:
         self.env.close()
-
     # --- save and load ---------------------------------------------------------------------
     def save(self, path: str, *, best: bool = False) -> None:
         """Write the agent to ``path``; ``best``: the best evaluation's kept state instead, if there is one."""
