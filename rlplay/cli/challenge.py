@@ -7,7 +7,7 @@ import argparse
 import json
 import sys
 
-from rlplay.core.challenge.spec import SETTINGS
+from rlplay.core.world.challenge import SETTINGS
 
 
 def _number(flag: str, text: str | None) -> float | None:

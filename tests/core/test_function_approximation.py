@@ -125,10 +125,13 @@ def test_reading_q_never_changes_what_is_learned():
 def test_random_walk_prediction_agents_approach_their_references():
     scene = load_scene("random-walk-1000")
     groups = feature_table("aggregation", rw.N_STATES, groups=10)
-    for algo, alpha, reference in (("gradient-mc", 2e-3, rw.best_weights(groups)),
-                                   ("semi-gradient-td", 1e-2, rw.td_fixed_point(groups))):
+    # Gradient MC at α 2e-3 is noisy: 3 of 30 random seeds stayed above 0.7 of the start's error
+    # after 200 episodes. At α 1e-3 and 300 episodes 30 of 30 were under it (median 0.37, worst
+    # 0.52); TD at α 1e-2 and 200 episodes: 30 of 30 (worst 0.66).
+    for algo, alpha, episodes, reference in (("gradient-mc", 1e-3, 300, rw.best_weights(groups)),
+                                             ("semi-gradient-td", 1e-2, 200, rw.td_fixed_point(groups))):
         session = Session(scene, algo=algo, params={"alpha": alpha}, seed=random.randrange(10_000))
-        session.run(episodes=200, publish_hz=0)
+        session.run(episodes=episodes, publish_hz=0)
         start = rw.rms_error(np.zeros(rw.N_STATES))
         assert rw.rms_error(session.agent.view(0).values) < 0.7 * start  # the edge groups are seldom visited: slow
         assert np.corrcoef(session.agent.w, reference)[0, 1] > 0.9

@@ -85,6 +85,13 @@ async def test_help_screen_at_80_columns_keeps_each_key_on_its_line_and_shows_th
     async with app.run_test(size=SMALL) as pilot:
         await pilot.press("question_mark")
         await pilot.pause()
+        top = screen_text(app)
+        assert "space  train/pause" in top
+        assert "q-learning  " + agents.agent_class("q-learning").update_rule in top
+        for widget in app.screen.query("*"):  # 24 rows hold only part of the keys: scroll down a little
+            if widget.allow_vertical_scroll:
+                widget.scroll_to(y=4, animate=False)
+        await pilot.pause()
         text = screen_text(app)
         lines = text.splitlines()
         # A description too long for its column goes on under itself, never into the other column.
@@ -93,8 +100,7 @@ async def test_help_screen_at_80_columns_keeps_each_key_on_its_line_and_shows_th
         words = " ".join(lines[row][start:].split("█")[0].split() + lines[row + 1][start:].split("█")[0].split())
         assert words.startswith("nudge the focused field down/up")
         assert not lines[row + 1][column:start].strip()  # the rest sits under the description itself
-        assert "escape  leave a field" in text and "space  train/pause" in text
-        assert "q-learning  " + agents.agent_class("q-learning").update_rule in text
+        assert "escape  leave a field" in text
 
 
 @sync

@@ -15,8 +15,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from rlplay.core.challenge.spec import Challenge, Target
 from rlplay.core.errors import RlplayError
+from rlplay.core.world.challenge import Challenge, Target
 from rlplay.core.world.scenes import Scene
 
 PLAN_HORIZON = 1000

@@ -103,7 +103,7 @@ class Scene:
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
     evaluation: str = "greedy"  # how evaluation acts: "greedy", or "sampled" from the policy (a stochastic optimum)
-    challenge: Any = None  # a challenge.spec.Challenge: targets to meet (None: no challenge)
+    challenge: Any = None  # a world.challenge.Challenge: targets to meet (None: no challenge)
 
     @property
     def is_grid(self) -> bool:
@@ -217,7 +217,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
     # Here, not at the top: importing this module must not import the agents (and numpy with them).
-    from rlplay.core.challenge.spec import parse_challenge
+    from rlplay.core.world.challenge import parse_challenge
     from rlplay.core.world.fit import check_algo
 
     check_algo(scene, algo, agent_table)
