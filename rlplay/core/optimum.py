@@ -10,7 +10,9 @@ gymnasium's toy-text worlds) :func:`solve` computes, once per world and γ:
   induction over the steps left (the tests' oracle ``tests/support/exact.py`` does the same
   with dense arrays).
 
-The model is kept sparse (one row per outcome), so a 120 × 120 maze costs milliseconds a sweep.
+The model is kept as arrays of outcomes (a few per state and action), so a sweep is a handful of
+array operations, and the step-limited return stops once it no longer changes: a 120 × 120 maze
+costs a fraction of a second.
 :func:`compare` says where a greedy policy is optimal and how far its values are from V*.
 """
 
@@ -31,42 +33,56 @@ TIE = 1e-6  # an action within this (relative) of the best is optimal too
 
 
 class SparseModel:
-    """The model as parallel arrays, one entry per outcome: (s, a) index, p, s', r, 1 − terminated."""
+    """The model as arrays of outcomes, ``width`` per (s, a) (a shorter list padded with p = 0):
+    ``next[k, a, s]`` and ``weight[k, a, s]`` = p (1 − terminated) of the k-th outcome of a in s.
+    Actions first, so that the max over them is taken over whole rows."""
 
     def __init__(self, model: Model) -> None:
         self.n_states, self.n_actions = len(model), len(model[0])
-        rows = [(s * self.n_actions + a, p, s2, r, 0.0 if done else 1.0)
-                for s in range(self.n_states) for a in range(self.n_actions) for p, s2, r, done in model[s][a]]
-        sa, p, s2, r, live = zip(*rows)
-        self.sa = np.array(sa, dtype=np.int64)
-        self.p = np.array(p, dtype=np.float64)
-        self.next = np.array(s2, dtype=np.int64)
-        self.reward = np.array(r, dtype=np.float64)
-        self.live = np.array(live, dtype=np.float64)
-        self.expected_reward = self._sum(self.p * self.reward)
+        lists = [model[s][a] for a in range(self.n_actions) for s in range(self.n_states)]
+        self.width = max(len(outcomes) for outcomes in lists)
+        pad = [(0.0, 0, 0.0, True)] * self.width
+        flat = [o for outcomes in lists for o in (outcomes if len(outcomes) == self.width else
+                                                   list(outcomes) + pad[len(outcomes):])]
+        shape = (self.n_actions * self.n_states, self.width)  # as listed; then outcome, action, state
+        p, s2, r, done = (np.array(column).reshape(shape).T.reshape(self.width, self.n_actions, self.n_states)
+                          for column in zip(*flat))
+        p, reward = p.astype(np.float64), r.astype(np.float64)
+        self.next = np.ascontiguousarray(s2, dtype=np.int64)
+        self.weight = np.ascontiguousarray(p * np.where(done.astype(bool), 0.0, 1.0))
+        # Outcome by outcome from 0.0, as np.bincount adds them: the sums are the same to the bit.
+        self.expected_reward = np.zeros((self.n_actions, self.n_states))
+        for row in p * reward:
+            self.expected_reward += row
 
-    def _sum(self, per_outcome: np.ndarray) -> np.ndarray:
-        return np.bincount(self.sa, weights=per_outcome, minlength=self.n_states * self.n_actions).reshape(
-            self.n_states, self.n_actions)
+    def backup_by_action(self, v: np.ndarray, gamma: float) -> np.ndarray:
+        """Q(s, a) = Σ p [r + γ V(s') (1 − terminated)] as ``[a, s]``, for every state and action at once."""
+        going = self.weight[0] * v[self.next[0]]  # the first outcome without the 0.0 before it: r + γ·(±0) is r
+        for weight, after in zip(self.weight[1:], self.next[1:]):
+            going += weight * v[after]
+        going *= gamma
+        going += self.expected_reward
+        return going
 
     def backup(self, v: np.ndarray, gamma: float) -> np.ndarray:
-        """Q(s, a) = Σ p [r + γ V(s') (1 − terminated)], for every state and action at once."""
-        return self.expected_reward + gamma * self._sum(self.p * self.live * v[self.next])
+        """Q(s, a) as ``[s, a]``."""
+        return np.ascontiguousarray(self.backup_by_action(v, gamma).T)
+
+    def successors(self, states: np.ndarray) -> np.ndarray:
+        """Every s' some action leads to from one of ``states`` without the episode ending there."""
+        return self.next[:, :, states][self.weight[:, :, states] > 0]
 
 
 def reachable(m: SparseModel, start: np.ndarray) -> np.ndarray:
     """The states the agent can be in while acting: the start states and every s' some action can
     lead to without the episode ending there (a cliff that sends you back is never a state)."""
-    seen = np.zeros(m.n_states, dtype=bool)
-    seen[start > 0] = True
-    going = (m.p > 0) & (m.live > 0)
-    src, dst = m.sa[going] // m.n_actions, m.next[going]
-    while True:
-        grown = seen.copy()
-        grown[dst[seen[src]]] = True
-        if np.array_equal(grown, seen):
-            return seen
-        seen = grown
+    seen = start > 0
+    frontier = np.flatnonzero(seen)
+    while len(frontier):  # breadth first: each state's outcomes are looked at once
+        new = np.unique(m.successors(frontier))
+        frontier = new[~seen[new]]
+        seen[frontier] = True
+    return seen
 
 
 @dataclass(frozen=True)
@@ -93,6 +109,23 @@ class Optimum:
         return int(self.reachable.sum())
 
 
+def best_within(m: SparseModel, start: np.ndarray, where: np.ndarray, horizon: int,
+                stop: Callable[[], bool] | None = None) -> float | None:
+    """The best expected undiscounted return from ``start`` within ``horizon`` steps, by backward
+    induction; it stops early once the reachable states' values stop changing to the bit (the
+    reachable states only ever look at reachable states, and ``start`` is 0 everywhere else)."""
+    left = np.zeros(m.n_states)
+    for _ in range(horizon):
+        if stop is not None and stop():
+            return None
+        new = m.backup_by_action(left, 1.0).max(axis=0)
+        settled = not np.any((new != left) & where)
+        left = new
+        if settled:
+            break
+    return float(start @ left)
+
+
 def solve(model: Model, start: np.ndarray, gamma: float, horizon: int,
           stop: Callable[[], bool] | None = None) -> Optimum | None:
     """Value iteration to convergence for ``gamma``, and backward induction over ``horizon`` steps.
@@ -105,23 +138,22 @@ def solve(model: Model, start: np.ndarray, gamma: float, horizon: int,
     for _ in range(MAX_SWEEPS):
         if stop is not None and stop():
             return None
-        q = m.backup(v, gamma)
-        new = q.max(axis=1)
+        new = m.backup_by_action(v, gamma).max(axis=0)
         # States nobody can reach may grow without bound (γ = 1, walled in): they cannot affect the rest.
-        converged = not where.any() or float(np.max(np.abs(new - v)[where])) <= THETA
+        converged = not where.any() or float(np.max(np.abs(new - v), where=where, initial=0.0)) <= THETA
         v = new
         if converged:
             break
     q = m.backup(v, gamma)
     optimal = q >= q.max(axis=1, keepdims=True) - TIE * np.maximum(1.0, np.abs(q.max(axis=1, keepdims=True)))
-    left = np.zeros(m.n_states)
-    for _ in range(horizon):
-        left = m.backup(left, 1.0).max(axis=1)
+    best = best_within(m, start, where, horizon, stop)
+    if best is None:
+        return None
     values = q.max(axis=1)
     for array in (values, q, optimal, where, start):
         array.flags.writeable = False  # shared by every session of the world, across threads
     return Optimum(gamma=gamma, values=values, q=q, optimal=optimal, reachable=where, start=start,
-                   horizon=horizon, best_return=float(start @ left), converged=converged)
+                   horizon=horizon, best_return=best, converged=converged)
 
 
 _cache: dict[tuple, Optimum] = {}
