@@ -161,15 +161,9 @@ class RlplayApp(App):
         self.engine.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
 
     def find_optimum(self) -> None:
-        """Find the world's exact optimum for the agent's γ on the engine thread (between two
-        training runs), for the plot's reference line and the `o` overlay. Cached per world and γ."""
-        job = Job("call")
-        engine = self.engine
-        job.call = lambda s: s.find_optimum(stop=lambda: job.stop.is_set() or engine.closing) and None
-        was = self.pause()
-        engine.submit(job)
-        if was:
-            engine.submit(Job("train", rate=self.speed))
+        """Find the world's exact optimum for the agent's γ beside training (the engine's search
+        thread), for the plot's reference line and the `o` overlay. Cached per world and γ."""
+        self.engine.find_optimum()
 
     def _replace(self, build, label: str, resume_on_error: bool) -> None:
         was = self.pause()

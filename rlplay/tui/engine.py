@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from rlplay.core.run.optimum_search import OptimumSearch
 from rlplay.core.run.session import Session
 
 FAIR_PERIOD = 0.010  # seconds of training between two naps
@@ -66,11 +67,19 @@ class Engine:
         self._on_error, self._on_session, self._on_done = on_error, on_session, on_done
         self.thread: threading.Thread | None = None
         self.finished = threading.Event()  # set when the loop has returned (its thread is free)
+        self.optimum_search = OptimumSearch()  # beside the jobs: training never waits for the optimum
 
     # --- asked for by the UI thread --------------------------------------------------------
     def submit(self, job: Job) -> Job:
         self._jobs.put(job)
         return job
+
+    def find_optimum(self, gamma: float | None = None) -> None:
+        """Find the session's exact optimum beside the jobs; once found, a paused session publishes it."""
+        def found(session: Session) -> None:
+            if not self.training and not self.closing:
+                self.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
+        self.optimum_search.start(self.session, gamma, found)
 
     def pause(self) -> None:
         """Stop training and hand episodes: the running one, and any still queued."""
@@ -97,12 +106,14 @@ class Engine:
         return self._current is not None or not self._jobs.empty()
 
     def wait_idle(self) -> None:
-        """Block until every submitted job is done (tests and benchmarks; never the UI thread)."""
+        """Block until the optimum search and every submitted job is done (tests and benchmarks; never the UI thread)."""
+        self.optimum_search.wait()
         self._jobs.join()
 
     def close(self, timeout: float = 2.0) -> None:
         """Stop everything and wait for the thread to end."""
         self._closed.set()
+        self.optimum_search.cancel()
         self.pause()
         if self.thread is not None and self.thread is not threading.current_thread():
             self.finished.wait(timeout)

@@ -78,6 +78,7 @@ class Session:
         self.watch: Callable[[Any], Sequence[int]] | None = None
         self.report_optimum = False
         self.known_optimum: Optimum | None = None
+        self._offered: Optimum | None = None  # set by another thread (a reference assignment), taken up by the next snapshot
         self._reports = Reporter()
         self._start_episode(seed=self._env_seed)
         self.snapshot: Snapshot = self._make_snapshot(None)
@@ -273,9 +274,15 @@ class Session:
     def gamma(self) -> float:
         return float(getattr(self.agent.config, "gamma", 1.0))
 
-    def optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
-        """The exact optimum for the agent's γ (None: no model, or stopped); once per world and γ, never on a UI thread."""
-        return for_env(self.env, self.gamma, self.step_limit or EVAL_CAP, key=(self.scene.source, self.scene.text), stop=stop)
+    def optimum(self, stop: Callable[[], bool] | None = None, gamma: float | None = None) -> Optimum | None:
+        """The exact optimum for ``gamma`` (None: the agent's γ) — None: no model, or stopped; once per
+        world and γ, never on a UI thread. It reads only what never changes: any thread may ask."""
+        gamma = self.gamma if gamma is None else gamma
+        return for_env(self.env, gamma, self.step_limit or EVAL_CAP, key=(self.scene.source, self.scene.text), stop=stop)
+
+    def offer_optimum(self, found: Optimum) -> None:
+        """An optimum found beside training (another thread): the next snapshot takes it up."""
+        self._offered = found
 
     def find_optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
         """:meth:`optimum`, kept for the snapshots (``snapshot.optimum``) and published."""
@@ -291,6 +298,8 @@ class Session:
     def _make_snapshot(self, last_step: StepResult | None, watched: bool = False) -> Snapshot:
         """``watched`` (training): copy only the states the UI shows; on a big world a full copy costs more than the steps."""
         self._version += 1
+        if self._offered is not None:
+            self.known_optimum, self._reports, self._offered = self._offered, Reporter(), None
         stats = self.stats
         watch = self.watch if watched else None
         view = self.agent.view(self.obs) if watch is None else self.agent.view(self.obs, states=watch(self.obs))

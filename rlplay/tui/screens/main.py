@@ -183,9 +183,10 @@ class MainScreen(CommandScreen):
             return  # a new session: the SessionChanged message recomposes the screen
         snap: Snapshot = session.snapshot
         running = app.engine.training
-        if snap.version == self._version and running == self._was_running and not force:
-            return
         try:
+            self.query_one(StatusBar).finding_optimum = app.engine.optimum_search.busy
+            if snap.version == self._version and running == self._was_running and not force:
+                return
             self._draw(snap, running)
         except NoMatches:
             return  # being recomposed or torn down (quitting): nothing to draw on

@@ -29,6 +29,7 @@ class StatusBar(Widget):
 
     running: reactive[bool] = reactive(False)
     speed: reactive[float | None] = reactive(None)
+    finding_optimum: reactive[bool] = reactive(False)  # the exact optimum is being computed beside training
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -61,6 +62,8 @@ class StatusBar(Widget):
         for name, value in parts:
             text.append(f"  {name} " if name != "Episode" else f" {name} ", "dim")
             text.append(value, "bold")
+        if self.finding_optimum:
+            text.append("  finding the optimum…", "dim italic")
         if self._evals is None:
             return text
         # Two lines, each cut to the width: a long first line must not wrap over the second.

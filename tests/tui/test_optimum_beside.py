@@ -1,0 +1,52 @@
+"""The exact optimum is found beside training, never in front of it: on a 120 × 120 maze (its
+optimum takes a good part of a second or more), a hand step and training go on while it is
+being found, and the snapshot carries it once it is there."""
+
+from __future__ import annotations
+
+import threading
+
+from rlplay.core.run.session import Session
+from rlplay.core.world.mazes import open_maze_scene
+from rlplay.tui.engine import Engine, Job
+
+
+def _engine(session: Session) -> tuple[Engine, threading.Thread]:
+    engine = Engine(session, on_error=lambda job, exc: None, on_session=lambda s, job: None, on_done=lambda job: None)
+    thread = threading.Thread(target=engine.loop, args=(lambda: False,), daemon=True)
+    thread.start()
+    return engine, thread
+
+
+def test_a_hand_step_and_training_do_not_wait_for_the_optimum():
+    scene = open_maze_scene(120, seed=5)  # a maze of its own: the optimum cache (per scene text and γ) has not got it
+    session = Session(scene, seed=1)
+    engine, thread = _engine(session)
+    try:
+        engine.find_optimum()
+        assert engine.optimum_search.busy
+        step = engine.submit(Job("step"))
+        train = engine.submit(Job("train"))
+        while session.total_steps < 200:
+            threading.Event().wait(0.001)
+        assert engine.optimum_search.busy, "the search should still be running: the steps did not wait for it"
+        assert step.result is None and not step.failed
+        assert session.snapshot.optimum is None
+        engine.pause()
+        engine.wait_idle()
+        assert session.snapshot.optimum is not None  # published once found, while paused
+        assert session.snapshot.optimum.gamma == session.gamma
+        assert session.snapshot.optimum is session.optimum()  # the one kept for the world and γ
+    finally:
+        engine.close()
+        thread.join(2)
+
+
+def test_closing_stops_the_search():
+    session = Session(open_maze_scene(120, seed=11), seed=1)
+    engine, thread = _engine(session)
+    engine.find_optimum()
+    engine.close()
+    assert engine.optimum_search.wait(2.0), "the search thread should end at its next sweep"
+    thread.join(2)
+    assert session.snapshot.optimum is None
