@@ -4,9 +4,10 @@ __version__ = "0.1.0"
 
 
 def _register() -> None:
-    from rlplay.core.envs import register
+    # rlplay/GridWorld-v0 for gymnasium.make, registered once gymnasium is imported (not here: numpy)
+    from rlplay.registration import register_on_first_use
 
-    register()
+    register_on_first_use()
 
 
 _register()
