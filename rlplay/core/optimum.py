@@ -45,11 +45,16 @@ class SparseModel:
         flat = [o for outcomes in lists for o in (outcomes if len(outcomes) == self.width else
                                                    list(outcomes) + pad[len(outcomes):])]
         shape = (self.n_actions * self.n_states, self.width)  # as listed; then outcome, action, state
-        p, s2, r, done = (np.array(column).reshape(shape).T.reshape(self.width, self.n_actions, self.n_states)
-                          for column in zip(*flat))
-        p, reward = p.astype(np.float64), r.astype(np.float64)
-        self.next = np.ascontiguousarray(s2, dtype=np.int64)
-        self.weight = np.ascontiguousarray(p * np.where(done.astype(bool), 0.0, 1.0))
+
+        def column(i: int, dtype: type) -> np.ndarray:
+            # From a generator, not np.array(a tuple): one long C call would hold the GIL (the UI
+            # waits while the optimum is found beside training); a generator lets it go now and then.
+            values = np.fromiter((o[i] for o in flat), dtype=dtype, count=len(flat))
+            return np.ascontiguousarray(values.reshape(shape).T.reshape(self.width, self.n_actions, self.n_states))
+
+        p, reward = column(0, np.float64), column(2, np.float64)
+        self.next = column(1, np.int64)
+        self.weight = np.ascontiguousarray(p * np.where(column(3, bool), 0.0, 1.0))
         # Outcome by outcome from 0.0, as np.bincount adds them: the sums are the same to the bit.
         self.expected_reward = np.zeros((self.n_actions, self.n_states))
         for row in p * reward:

@@ -79,7 +79,7 @@ class Engine:
         def found(session: Session) -> None:
             if not self.training and not self.closing:
                 self.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
-        self.optimum_search.start(self.session, gamma, found)
+        self.optimum_search.start(self.session, gamma, found, pace=fair)
 
     def pause(self) -> None:
         """Stop training and hand episodes: the running one, and any still queued."""

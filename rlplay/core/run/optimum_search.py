@@ -23,8 +23,10 @@ class OptimumSearch:
         self._thread: threading.Thread | None = None
         self._searching = threading.Event()
 
-    def start(self, session: "Session", gamma: float | None, on_found: Callable[["Session"], None]) -> None:
-        """Find ``session``'s optimum for ``gamma`` (None: its agent's γ now)."""
+    def start(self, session: "Session", gamma: float | None, on_found: Callable[["Session"], None],
+              pace: Callable[[Callable[[], bool]], Callable[[], bool]] = lambda stop: stop) -> None:
+        """Find ``session``'s optimum for ``gamma`` (None: its agent's γ now). ``pace`` wraps the
+        stop check made at every sweep (the engine's ``fair``: a nap now and then for the UI thread)."""
         self.cancel()
         stop = self._stop = threading.Event()
         searching = self._searching = threading.Event()
@@ -32,7 +34,7 @@ class OptimumSearch:
 
         def search() -> None:
             try:
-                found = session.optimum(stop.is_set, gamma=gamma)
+                found = session.optimum(pace(stop.is_set), gamma=gamma)
             finally:
                 searching.clear()  # before on_found: the snapshot it publishes says "found"
             if found is not None and not stop.is_set():
