@@ -13,10 +13,14 @@ import sys
 # No imports beyond sys: this runs on every `rlplay` command (importlib.abc, typing cost more than it does).
 
 
-def _register() -> None:
-    from rlplay.core.envs import register
+ENV_ID = "rlplay/GridWorld-v0"
 
-    register()
+
+def register(gym: object) -> None:
+    """Register the grid world with ``gym`` (the gymnasium module) unless it is already there.
+    Nothing of rlplay is imported here: gymnasium may be being imported by rlplay.core itself."""
+    if ENV_ID not in gym.registry:  # type: ignore[attr-defined]
+        gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")  # type: ignore[attr-defined]
 
 
 class _ThenRegister:
@@ -30,7 +34,7 @@ class _ThenRegister:
 
     def exec_module(self, module: object) -> None:
         self._loader.exec_module(module)
-        _register()
+        register(module)
 
     def __getattr__(self, name: str) -> object:  # resources, source, ...: the real loader's
         return getattr(self._loader, name)
@@ -55,6 +59,6 @@ class _OnGymnasiumImport:
 
 def register_on_first_use() -> None:
     if "gymnasium" in sys.modules:
-        _register()
+        register(sys.modules["gymnasium"])
     elif not any(isinstance(finder, _OnGymnasiumImport) for finder in sys.meta_path):
         sys.meta_path.insert(0, _OnGymnasiumImport())

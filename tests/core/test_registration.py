@@ -30,3 +30,9 @@ def test_import_rlplay_imports_neither_gymnasium_nor_numpy():
 ])
 def test_gymnasium_make_works_in_a_fresh_interpreter(imports, env_id):
     assert fresh(f"{imports}\n" + MAKE.format(id=env_id)) == "rlplay/GridWorld-v0 48"
+
+
+def test_rlplay_core_importing_gymnasium_first_is_no_cycle():
+    """rlplay.core.envs imports gymnasium itself: the registration on gymnasium's import must not
+    import it back half-initialised (benchmarks and workers import it before anything else)."""
+    assert fresh("import rlplay.core.envs, gymnasium\n" + MAKE.format(id="rlplay/GridWorld-v0")) == "rlplay/GridWorld-v0 48"

@@ -9,16 +9,14 @@ from rlplay.core.envs.discrete_tuple import FlattenDiscreteTuple, is_discrete_tu
 from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.world.scenes import GridSpec, Scene
+from rlplay.registration import register as register_with
 
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
-ENV_ID = "rlplay/GridWorld-v0"
-
-
 def register() -> None:
-    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` work."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="rlplay.core.envs.gridworld:GridWorld")
+    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` work (``import rlplay`` sees to it
+    once gymnasium is imported: rlplay/registration.py)."""
+    register_with(gym)
 
 
 def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
