@@ -284,16 +284,6 @@ class Session:
         """An optimum found beside training (another thread): the next snapshot takes it up."""
         self._offered = found
 
-    def find_optimum(self, stop: Callable[[], bool] | None = None) -> Optimum | None:
-        """:meth:`optimum`, kept for the snapshots (``snapshot.optimum``) and published."""
-        if self._pending:
-            self._apply_pending()  # a γ just typed in
-        found = self.optimum(stop)
-        if found is not None:
-            self.known_optimum, self._reports = found, Reporter()
-            self.snapshot = self._make_snapshot(self.snapshot.last_step)
-        return found
-
     # --- snapshots -------------------------------------------------------------------------
     def _make_snapshot(self, last_step: StepResult | None, watched: bool = False) -> Snapshot:
         """``watched`` (training): copy only the states the UI shows; on a big world a full copy costs more than the steps."""

@@ -55,7 +55,7 @@ class Snapshot:
     best_eval: EvalRecord | None = None  # the best evaluation so far
     keeps_best: bool = False  # the best evaluation's state is kept (and is what a save writes)
     kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
-    optimum: Optimum | None = None  # the world's exact optimum, once found (see Session.find_optimum)
+    optimum: Optimum | None = None  # the world's exact optimum, once found (found beside training: OptimumSearch)
     optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
 
 
