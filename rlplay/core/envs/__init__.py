@@ -9,28 +9,15 @@ from rlplay.core.envs.discrete_tuple import FlattenDiscreteTuple, is_discrete_tu
 from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.world.scenes import GridSpec, Scene
+from rlplay.registration import BOOK_ENVS, ENV_ID  # noqa: F401  (ENV_ID: the grid world's id, imported from here)
+from rlplay.registration import register as register_with
 
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
 
-ENV_ID = "rlplay/GridWorld-v0"
-# The book's worlds that are not grids, by gymnasium id (scenes name them with kind = "gym"; their
-# modules load only when made).
-BOOK_ENVS = {
-    "rlplay/RandomWalk1000-v0": "rlplay.core.envs.random_walk_1000:RandomWalk1000",
-    "rlplay/ShortCorridor-v0": "rlplay.core.envs.short_corridor:ShortCorridor",
-    "rlplay/Bandit-v0": "rlplay.core.envs.bandit:Bandit",
-    "rlplay/RandomWalk-v0": "rlplay.core.envs.random_walk:RandomWalk",
-    "rlplay/Gambler-v0": "rlplay.core.envs.gambler:Gambler",
-    "rlplay/CarRental-v0": "rlplay.core.envs.car_rental:CarRental",
-    "rlplay/MaxBias-v0": "rlplay.core.envs.max_bias:MaxBias",
-}
-
-
 def register() -> None:
-    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` and the book's worlds work."""
-    for env_id, entry_point in {ENV_ID: "rlplay.core.envs.gridworld:GridWorld", **BOOK_ENVS}.items():
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point)
+    """Make ``gymnasium.make("rlplay/GridWorld-v0", scene=...)`` and the book's worlds work
+    (``import rlplay`` sees to it once gymnasium is imported: rlplay/registration.py)."""
+    register_with(gym)
 
 
 def make_env(scene: Scene, *, discrete_obs: bool = False) -> gym.Env:
