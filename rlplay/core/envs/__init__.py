@@ -9,7 +9,7 @@ from rlplay.core.envs.discrete_tuple import FlattenDiscreteTuple, is_discrete_tu
 from rlplay.core.envs.discretise import Discretise, default_bins, default_bounds
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.world.scenes import GridSpec, Scene
-from rlplay.registration import BOOK_ENVS, ENV_ID  # noqa: F401  (ENV_ID: the grid world's id, imported from here)
+from rlplay.registration import BOOK_ENVS
 from rlplay.registration import register as register_with
 
 __all__ = ["GridWorld", "Discretise", "FlattenDiscreteTuple", "make_env", "register", "step_limit"]
