@@ -41,8 +41,9 @@ class OptimumSearch:
                 session.offer_optimum(found)
                 on_found(session)
 
-        self._thread = threading.Thread(target=search, name="optimum", daemon=True)
-        self._thread.start()
+        thread = threading.Thread(target=search, name="optimum", daemon=True)
+        thread.start()
+        self._thread = thread  # only once started: wait() from another thread may join it at once
 
     @property
     def busy(self) -> bool:
@@ -54,6 +55,7 @@ class OptimumSearch:
 
     def wait(self, timeout: float | None = None) -> bool:
         """Until the search is over (tests and benchmarks; never the UI thread); False: still running."""
-        if self._thread is not None:
-            self._thread.join(timeout)
-        return self._thread is None or not self._thread.is_alive()
+        thread = self._thread  # one read: a new search may replace it meanwhile
+        if thread is not None:
+            thread.join(timeout)
+        return thread is None or not thread.is_alive()

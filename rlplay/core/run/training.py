@@ -234,7 +234,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         summary.update(optimal_start_value=opt.best_return, policy_optimal_states=report.optimal_states,
                        reachable_states=report.reachable_states)
         loop = greedy_loop(session)
-        summary["greedy_loop"] = loop.describe() if loop is not None else None  # why a greedy score is the step cap
+        if loop is not None:  # why a greedy score is the step cap (absent otherwise: old summaries keep their bytes)
+            summary["greedy_loop"] = loop.describe()
     if diverged is not None:
         summary["error"] = str(diverged)
     return summary

@@ -69,7 +69,7 @@ class RayBackend:
             if address:
                 _reachable(address)
             try:
-                ray.init(address=address or None, num_cpus=None if address else workers,
+                ray.init(address=address or "local", num_cpus=None if address else workers,  # "local": never a stray cluster
                          include_dashboard=False, log_to_driver=False, logging_level=logging.ERROR)
             except Exception as exc:  # an address nobody answers at, a cluster that refuses us
                 flag = f"--ray-address {address}" if address else "--backend ray"
