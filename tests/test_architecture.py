@@ -230,3 +230,20 @@ def test_only_the_dispatch_table_reaches_a_command_module():
                if isinstance(node, ast.Constant) and isinstance(node.value, str)
                and any(f"rlplay.cli.{m}" in commands for m in named.findall(node.value))]
     assert by_name == []
+
+
+def test_the_help_of_every_command_imports_no_numpy_gymnasium_or_torch():
+    # Every command pays for what building the parser imports: `rlplay --help` must stay instant.
+    out = _python(
+        "import sys\n"
+        "from rlplay.cli import main\n"
+        "for argv in (['--help'], ['new-agent', '--help'], ['grade', '--help'], ['challenge', '--help'], ['tune', '--help']):\n"
+        "    try:\n"
+        "        main(argv)\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print(file=sys.stderr)\n"
+        "sys.stdout = sys.__stdout__\n"
+        "print(*[m in sys.modules for m in ('numpy', 'gymnasium', 'torch', 'textual')])\n"
+    )
+    assert out.splitlines()[-1] == "False False False False"

@@ -7,7 +7,7 @@ import os
 
 
 def run(args: argparse.Namespace) -> int:
-    from rlplay.core.agents.skeletons import skeleton
+    from rlplay.core.skeletons import skeleton
     from rlplay.core.errors import RlplayError
     from rlplay.core.paths import write_atomic
 

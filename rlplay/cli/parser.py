@@ -103,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def add_agent_commands(sub: Any) -> None:
     """``algos``, ``new-agent`` and ``grade``: the commands for writing an agent of your own."""
-    from rlplay.core.agents.skeletons import KINDS
+    from rlplay.core.skeletons import KINDS
     from rlplay.core.grade import REFERENCES
 
     algos = sub.add_parser("algos", help="list every algorithm: built-in, plugin or file, with its update rule")
