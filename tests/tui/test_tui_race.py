@@ -57,8 +57,8 @@ async def test_a_setting_edit_goes_to_the_selected_contestant_only():
         await wait_for(pilot, lambda: isinstance(app.screen, RaceScreen))
         race = app.race
         await pilot.press("c")  # sarsa
-        await wait_for(pilot, lambda: "sarsa" in str(app.screen.query_one("#race-edit-note").render()))
-        assert "edits apply to its 2 seeds only" in str(app.screen.query_one("#race-edit-note").render())
+        await wait_for(pilot, lambda: "sarsa" in str(app.screen.query_one("#race-settings").border_title))
+        assert "2 seeds" in str(app.screen.query_one("#race-settings").border_subtitle)
         await pilot.press("space")
         field = app.screen.query_one("#hp-epsilon")
         field.focus()

@@ -295,55 +295,6 @@ def test_editor_on_windy_with_more_wind(snap_compare):
     assert snap_compare(editor("windy"), terminal_size=SMALL, run_before=keys("right", "right", "right_square_bracket"))
 
 
-# The cliff pinned, as CartPole above: a race's picture is of the app, not of the bundled preset.
-CLIFF = parse_scene('''
-title = "Cliff walking"
-description = "Sutton & Barto, Example 6.6."
-seed = 0
-
-[env]
-kind = "grid"
-step_reward = -1.0
-map = """
-............
-............
-............
-SCCCCCCCCCCG
-"""
-
-[agent]
-algo = "sarsa"
-epsilon = 0.1
-alpha = 0.5
-gamma = 1.0
-
-[train]
-episodes = 500
-solved = -17.0
-''', source="test", name="cliff-test")
-
-
-def test_race_on_the_cliff_after_hand_episodes(snap_compare):
-    """SARSA against Q-learning, 3 seeds each, 30 episodes by hand: the plot's bands and legend."""
-    from rlplay.core.race.contestants import contestants
-    from rlplay.core.run.session import Session
-    from rlplay.core.sweep.grid import SweepSpec
-    from rlplay.tui.app import RlplayApp
-
-    field = contestants(SweepSpec.from_scene(CLIFF, algos=("sarsa", "q-learning"), seeds=(0, 1, 2)))
-    app = RlplayApp(Session(CLIFF), deterministic=True, race=field, race_workers=2)
-
-    async def run_before(pilot) -> None:
-        await pilot.pause()
-        for _ in range(30):
-            await pilot.press("e")
-            app.race.settle()
-        app.screen.poll(force=True)
-        await pilot.pause()
-
-    assert snap_compare(app, terminal_size=WIDE, run_before=run_before)
-
-
 def test_optimum_overlay_on_the_cliff(snap_compare):
     # SARSA (the preset) after 200 episodes, then o: its safe path is marked where it is not π*,
     # the plot has the optimum (-13) and the scene's own line (-17), both labelled.

@@ -24,6 +24,7 @@ class Row:
 
 
 TABLE_HEADER = ("contestant", "seeds", "episodes", "return (last 100)", "seed range", "greedy eval", "solved at")
+SHORT_HEADER = ("contestant", "seeds", "episodes", "return", "range", "greedy", "solved at")  # where the long ones do not fit
 
 
 def _number(x: float | None) -> str:

@@ -36,16 +36,17 @@ _key = priority_key  # each of this screen's keys works while a field has focus
 
 
 class RaceScreen(CommandScreen):
+    # In the order the footer shows them while they fit: help and quit always do, at 80 columns too.
     BINDINGS = [
-        _key("space", "toggle_training", "train/pause all", title="Train / pause all",
+        _key("space", "toggle_training", "train/pause", title="Train / pause all",
              help="Start or pause every run of the race"),
-        _key("n", "hand('step')", "step all", title="Step all", help="One transition by hand on every run"),
-        _key("e", "hand('episode')", "episode all", title="Episode all", help="One episode by hand on every run"),
+        _key("n", "hand('step')", "step", title="Step all", help="One transition by hand on every run"),
+        _key("e", "hand('episode')", "episode", title="Episode all", help="One episode by hand on every run"),
+        _key("question_mark", "help", "help"),
+        _key("q", "quit", "quit"),
         _key("c", "next_contestant", "contestant", title="Next contestant", help="Edit the next contestant's settings"),
         _key("s", "next_seed", "seed shown", title="Next seed", help="Show the selected contestant's next seed"),
         _key("x", "end_race", "end race", title="End race", help="Stop the race and go back to the agent"),
-        _key("question_mark", "help", "help"),
-        _key("q", "quit", "quit"),
     ]
 
     def __init__(self, race: Race) -> None:
@@ -53,7 +54,6 @@ class RaceScreen(CommandScreen):
         self.race = race
         self.selected = 0
         self._last_plot = 0.0
-        self._note = ""
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
 
@@ -69,7 +69,6 @@ class RaceScreen(CommandScreen):
                     for i, (contestant, model) in enumerate(zip(race.contestants, race.models)):
                         yield ContestantWorld(i, contestant.name, model.env, id=f"world-{i}")
             with Vertical(id="race-settings"):
-                yield Static("", id="race-edit-note")
                 yield self._panel()
         yield RacePlot([c.name for c in race.contestants], solved=scene.solved, id="race-plot")
         yield RaceTable(id="race-table")
@@ -109,12 +108,10 @@ class RaceScreen(CommandScreen):
         name = race.contestants[self.selected].name
         self.query_one("#race-status", Static).update(
             f" {state} · {n} contestants × {seeds} seeds · {race.steps:,} steps · "
-            f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} worker processes", layout=False)
-        note = (f"[b]Settings of [{hex_colour(colour(self.selected))}]{name}[/][/]: edits apply to its "
-                f"{seeds} seeds only (c: another contestant)")
-        if note != self._note:  # a new contestant: its name may take another line, so a layout pass
-            self._note = note
-            self.query_one("#race-edit-note", Static).update(note)
+            f"{race.steps_per_second():,.0f} steps/s · {len(race.alive())} workers", layout=False)
+        settings = self.query_one("#race-settings")
+        settings.border_title = f"settings of [{hex_colour(colour(self.selected))}]{name}[/]"
+        settings.border_subtitle = f"{seeds} seeds · c: next"
         for i in range(n):
             for world in self.query(f"#world-{i}"):
                 seed, view = race.view(i)

@@ -13,10 +13,12 @@ import threading
 from typing import Any, Sequence
 
 import numpy as np
+from rich.text import Text
 from textual_plotext import PlotextPlot
 
 from rlplay.core.race.runner import Curve
 from rlplay.core.sweep.stats import y_limits
+from rlplay.tui.widgets.plot_range import episode_ticks
 from rlplay.tui.widgets.reward_plot import thin
 
 # (line, band): blue, orange, green, magenta, yellow, cyan, red, violet; every channel in 0/95/135/175/215/255.
@@ -26,6 +28,7 @@ COLOURS = (((0, 135, 255), (0, 75, 135)), ((255, 135, 0), (135, 75, 0)), ((0, 21
 REFERENCE = (95, 175, 95)
 BAND_MARKER = "░"
 EVAL_MARKER = "●"
+SMALL_HEIGHT = 12  # rows of the panel below which the figure has no title line
 
 
 def colour(i: int) -> tuple[int, int, int]:
@@ -38,7 +41,7 @@ def hex_colour(rgb: tuple[int, int, int]) -> str:
 
 class RacePlot(PlotextPlot):
     DEFAULT_CSS = """
-    RacePlot { height: 1fr; min-height: 8; }
+    RacePlot { height: 1fr; min-height: 5; }
     """
 
     def __init__(self, names: Sequence[str], solved: float | None = None, **kwargs: Any) -> None:
@@ -126,11 +129,12 @@ class RacePlot(PlotextPlot):
         plt = self.plt
         plt.clear_data()
         plt.xlabel("episode")
-        if not drawn:
-            plt.title("returns: no episode finished by every seed yet")
-            return PlotextPlot.render(self), self._legend(None, False)
+        if not drawn:  # words, not an empty frame: plotext draws one smaller than the panel
+            return Text("returns: no episode finished by every seed yet", style="dim"), \
+                self._legend(None, False)
         window = drawn[0][1].window
-        plt.title(f"mean return over seeds, moving average of {window}" if window > 1 else "mean return over seeds")
+        title = f"mean return over seeds, moving average of {window}" if window > 1 else "mean return over seeds"
+        plt.title(title if self.size.height >= SMALL_HEIGHT else "")  # on a small screen the rows go to the curves
         limits = y_limits([c for _, c in drawn], True)
         low_y = limits[0] if limits else min(float(c.low.min()) for _, c in drawn)
         high_y = limits[1] if limits else max(float(c.high.max()) for _, c in drawn)
@@ -154,6 +158,8 @@ class RacePlot(PlotextPlot):
         first = int(drawn[0][1].episodes[0])
         for episode, _label in changes[-8:]:
             plt.vline(max(episode, first), colour(selected))
+        plt.xticks(*episode_ticks(min(float(c.episodes[0]) for _, c in drawn), max(float(c.episodes[-1]) for _, c in drawn),
+                                  columns))
         if changes:
             plt.title(f"{self.names[selected]}: " + "  ".join(f"{label} @{episode}" for episode, label in changes[-2:]))
         return PlotextPlot.render(self), self._legend(drawn[0][1].band, evals)

@@ -12,14 +12,15 @@ from textual.containers import Vertical
 from textual.widgets import Static
 
 from rlplay.core.envs.gridworld import GridWorld
-from rlplay.core.race.table import TABLE_HEADER, Row, cells
+from rlplay.core.race.table import SHORT_HEADER, TABLE_HEADER, Row, cells
 from rlplay.tui.widgets.grid_view import GridView
 from rlplay.tui.widgets.race_plot import colour, hex_colour
 
 
 class RaceTable(Static):
     """Contestant, seeds, episodes, last-100 return (mean over seeds, and the seeds' range),
-    greedy evaluation, solved at."""
+    greedy evaluation, solved at. Every header reads whole: shorter words where the long ones do
+    not fit, and a cell is cut before a header is."""
 
     DEFAULT_CSS = """
     RaceTable { height: auto; }
@@ -29,16 +30,24 @@ class RaceTable(Static):
         super().__init__("", **kwargs)
         self._key: tuple | None = None
         self._rows = -1
+        self._shown: tuple[Sequence[Row], int] = ((), 0)
+
+    def on_resize(self) -> None:
+        self.show(*self._shown)
 
     def show(self, rows: Sequence[Row], selected: int) -> None:
-        key = (tuple(cells(row) for row in rows), selected)
+        self._shown = (rows, selected)
+        width = self.content_size.width
+        key = (tuple(cells(row) for row in rows), selected, width)
         if key == self._key:
             return
         self._key = key
+        # Each column is padded by one on both sides; the mark column is 1 wide.
+        header = TABLE_HEADER if sum(len(h) + 2 for h in TABLE_HEADER) + 3 <= width else SHORT_HEADER
         table = Table(box=None, padding=(0, 1), header_style="bold", expand=True)
         table.add_column(" ", width=1)
-        for i, name in enumerate(TABLE_HEADER):
-            table.add_column(name, justify="left" if i == 0 else "right", no_wrap=True)
+        for i, name in enumerate(header):
+            table.add_column(name, justify="left" if i == 0 else "right", no_wrap=True, min_width=len(name))
         for i, line in enumerate(key[0]):
             mark = Text("▶" if i == selected else " ", style="bold")
             table.add_row(mark, Text(line[0], style=f"bold {hex_colour(colour(i))}"), *line[1:])

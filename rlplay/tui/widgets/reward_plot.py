@@ -13,7 +13,7 @@ from typing import Any, Sequence
 
 from textual_plotext import PlotextPlot
 
-from rlplay.tui.widgets.plot_range import padded_range
+from rlplay.tui.widgets.plot_range import episode_ticks, padded_range
 
 MAX_MARKERS = 8  # the latest few; more would hide the curve
 TITLE = "Returns"
@@ -106,6 +106,8 @@ class RewardPlot(PlotextPlot):
                 plt.hline(value, colour)
             for episode, _label in markers[-MAX_MARKERS:]:
                 plt.vline(max(episode, episodes[0]), "orange")
+            shown_episodes = [episodes[0], episodes[-1], *eval_episodes, *(e for e, _ in human)]
+            plt.xticks(*episode_ticks(min(shown_episodes), max(shown_episodes), self.size.width - 8))
         self.refresh()
         return True
 
