@@ -16,6 +16,7 @@ import threading
 from typing import Any
 
 from rlplay.cli.flags import check_backend, sweep_spec
+from rlplay.core.numbers import fixed
 from rlplay.core.sweep.grid import run_id
 from rlplay.core.sweep.local import default_workers
 from rlplay.core.sweep.stats import (
@@ -170,7 +171,7 @@ def _report(summaries: list[ConfigSummary], scene: Any, settings: list[str], tot
 
 
 def _num(value: float | None) -> str:
-    return "—" if value is None else f"{value:.2f}"
+    return fixed(value, 2, none="—")
 
 
 def _chart(summaries: list[ConfigSummary], settings: list[str], colour: bool) -> str | None:

@@ -7,7 +7,8 @@ from tui_support import make_app, sync, wait_for
 from rlplay.core.world.scenes import load_scene
 from rlplay.tui.widgets.agent_panel import ToggleField
 from rlplay.tui.widgets.inspector import StepInspector
-from rlplay.tui.widgets.internals_panel import InternalsPanel, internals_text, number, sparkline
+from rlplay.core.numbers import sci
+from rlplay.tui.widgets.internals_panel import InternalsPanel, internals_text, sparkline
 
 SIZE = (120, 36)
 
@@ -32,7 +33,7 @@ async def test_i_shows_the_internals_in_place_of_the_values_and_they_follow_trai
         await wait_for(pilot, lambda: panel._inside is app.engine.session.snapshot.view.internals)  # drawn
         inside = app.engine.session.snapshot.view.internals
         shown = str(panel.render())
-        assert number(inside.get("loss").last) in shown and "TD error" in shown
+        assert sci(inside.get("loss").last) in shown and "TD error" in shown
         assert f"({inside.q_values.states} stored)" in shown
         assert shown == str(internals_text(inside, panel.size.width, app.get_css_variables()["warning"]))
         await pilot.press("i")

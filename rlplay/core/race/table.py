@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
+from rlplay.core.numbers import fixed
+
 
 @dataclass(frozen=True)
 class Row:
@@ -27,19 +29,15 @@ TABLE_HEADER = ("contestant", "seeds", "episodes", "return (last 100)", "seed ra
 SHORT_HEADER = ("contestant", "seeds", "episodes", "return", "range", "greedy", "solved at")  # where the long ones do not fit
 
 
-def _number(x: float | None) -> str:
-    return "–" if x is None else f"{x:.1f}"
-
-
 def cells(row: Row) -> tuple[str, ...]:
     """A table row as text: the playground and ``rlplay race --headless`` show the same."""
     low, high = row.episodes
     episodes = f"{low:,}" if low == high else f"{low:,}–{high:,}"
-    spread = "–" if row.recent_range is None else f"{row.recent_range[0]:.1f} … {row.recent_range[1]:.1f}"
+    spread = "–" if row.recent_range is None else f"{fixed(row.recent_range[0])} … {fixed(row.recent_range[1])}"
     solved = "–" if not row.solved else f"{row.solved_at:,.0f} steps ({row.solved}/{row.seeds})"
     name = row.name + (f" ({len(row.errors)} failed)" if row.errors else "")
-    greedy = _number(row.greedy) + (f" ({row.loops} of {row.seeds} seeds loop)" if row.loops else "")
-    return (name, str(row.seeds), episodes, _number(row.recent), spread, greedy, solved)
+    greedy = fixed(row.greedy) + (f" ({row.loops} of {row.seeds} seeds loop)" if row.loops else "")
+    return (name, str(row.seeds), episodes, fixed(row.recent), spread, greedy, solved)
 
 
 def table_text(rows: Sequence[Row], solved: float | None) -> str:

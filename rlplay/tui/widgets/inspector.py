@@ -62,7 +62,7 @@ class StepInspector(Widget):
         if u.td_target is not None:
             target, error = ("return G ", "   G − Q ") if u.kind == "episode" else ("TD target ", "   TD error ")
             text.append(target, "dim").append(fmt(u.td_target))
-            text.append(error, "dim").append(fmt(u.td_error))
+            text.append(error, "dim").append(fmt(u.td_error, scale=u.td_target))  # a difference of two such numbers
             text.append("\n")
         if u.q_before is not None and u.q_after is not None:
             name = "V(s)" if u.kind == "sweep" else "Q(s,a)"

@@ -12,6 +12,7 @@ from rich.text import Text
 from textual.widget import Widget
 
 from rlplay.core.agents.internals import Histogram, Internals
+from rlplay.core.numbers import sci
 
 BARS = "▁▂▃▄▅▆▇█"
 LABELS = {"loss": "loss", "grad_norm": "grad norm", "td_abs": "|TD error|", "q_mean": "Q on batch",
@@ -37,14 +38,6 @@ def bars(hist: Histogram) -> str:
                    for c in hist.counts)
 
 
-def number(value: float | None) -> str:
-    if value is None:
-        return "–"
-    if value != 0 and (abs(value) >= 1e5 or abs(value) < 1e-3):
-        return f"{value:.2e}"
-    return f"{value:.4g}"
-
-
 def bug_label(name: str) -> str:
     return name.removeprefix("bug_").replace("_", " ")
 
@@ -66,11 +59,11 @@ def internals_text(inside: Internals | None, width: int, warning: str = "yellow"
             continue
         text.append(f"{LABELS.get(series.name, series.name):<{LABEL_WIDTH}}", "dim")
         text.append(f"{sparkline(series.values, spark_width):<{spark_width}}", "bold")
-        text.append(f" {number(series.last):>{VALUE_WIDTH}}\n")
+        text.append(f" {sci(series.last):>{VALUE_WIDTH}}\n")
     for hist in inside.histograms:
         if hist.n:
-            text.append(f"{hist.name:<{LABEL_WIDTH}}", "dim").append(number(hist.low) + " ")
-            text.append(bars(hist), "bold").append(f" {number(hist.high)}\n")
+            text.append(f"{hist.name:<{LABEL_WIDTH}}", "dim").append(sci(hist.low) + " ")
+            text.append(bars(hist), "bold").append(f" {sci(hist.high)}\n")
     q = inside.q_values
     if q is not None:
         # One line: "Q(s,·) 0 17.9±3.39  1 18±3.31", over a sample of the replay memory.

@@ -1,0 +1,37 @@
+"""Small things a newcomer sees: zero reads as zero in the inspector, episode axes in whole numbers."""
+
+from __future__ import annotations
+
+from tui_support import make_app, sync, wait_for
+
+from rlplay.core.world.scenes import load_scene
+from rlplay.tui.engine import Job
+
+
+def first_noisy_step(scene: str, limit: int = 20_000) -> int:
+    """The first hand step whose TD error is rounding noise (not 0, within 1e-12 of it)."""
+    from rlplay.core.run.session import Session
+
+    session = Session(load_scene(scene))
+    for i in range(1, limit + 1):
+        error = session.step().update.td_error
+        if error is not None and 0 < abs(error) < 1e-12:
+            return i
+    raise AssertionError(f"no step with a TD error of rounding noise in {limit} steps")
+
+
+@sync
+async def test_the_inspector_shows_a_td_error_of_rounding_noise_as_zero():
+    steps = first_noisy_step("gridworld")
+    app = make_app("gridworld")
+    async with app.run_test(size=(120, 36)) as pilot:
+        await app.settle()
+        app.engine.submit(Job("call", call=lambda s: [s.step() for _ in range(steps - 1)] and None))
+        await app.settle()
+        await pilot.press("n")
+        await app.settle()
+        inspector = app.screen.query_one("#inspector")
+        await wait_for(pilot, lambda: "TD error" in str(inspector.render()))
+        shown = str(inspector.render())
+        assert 0 < abs(inspector._step.update.td_error) < 1e-12  # the same step as in first_noisy_step
+        assert "TD error 0.00" in shown and "e-1" not in shown, shown
