@@ -93,6 +93,7 @@ def optimum_lines(optimum: Any, report: Any, arrows_on: bool, room: int) -> list
     if optimum is None or report is None:
         return [Text("optimum: finding it…", "dim")]
     parts = [f"greedy policy optimal in {report.optimal_states} of {report.reachable_states} reachable states"]
+    parts = parts if len(parts[0]) <= room else [f"optimal in {report.optimal_states} of {report.reachable_states} states"]
     if np.isfinite(report.max_error):
         parts += [f"max |V − V*| {fmt(report.max_error)}",
                   f"start value {fmt(report.start_value)} vs optimum {fmt(report.optimal_start_value)}"]
