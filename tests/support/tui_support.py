@@ -42,6 +42,26 @@ solved = -8.0
 '''
 
 
+# Blackjack pinned, for the same reason: Monte Carlo ES with exploring starts, the book's rules.
+BLACKJACK = parse_scene('''
+title = "Blackjack"
+description = "Sutton & Barto, Example 5.3."
+seed = 0
+
+[env]
+kind = "gym"
+id = "Blackjack-v1"
+
+[env.kwargs]
+sab = true
+
+[agent]
+algo = "monte-carlo"
+epsilon = 0.0
+exploring_starts = true
+''', source="test", name="blackjack-test")
+
+
 def grid_scene(**train) -> Scene:
     lines = "".join(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n" for k, v in train.items())
     return parse_scene(GRID + lines, source="test", name="grid-test")

@@ -8,7 +8,7 @@ change, and look at the report before committing.
 from __future__ import annotations
 
 import pytest
-from tui_support import grid_scene, make_app
+from tui_support import BLACKJACK, grid_scene, make_app
 
 from rlplay.core import agents
 from rlplay.core.world.scenes import parse_scene
@@ -190,7 +190,7 @@ def test_windy_with_its_wind_and_the_learned_path(snap_compare):
         await keys(*["n"] * 14)(pilot)
 
     assert snap_compare(make_app("windy"), terminal_size=WIDE, run_before=run_before)
-# The book's maze (Example 8.1) and Blackjack, pinned here like CartPole.
+# The book's maze (Example 8.1), pinned here like CartPole (Blackjack: in tui_support).
 DYNA_MAZE = parse_scene('''
 title = "Dyna maze"
 description = "Sutton & Barto, Example 8.1."
@@ -222,23 +222,6 @@ planning_steps = 5
 solved = 1.0
 ''', source="test", name="dyna-maze-test")
 
-BLACKJACK = parse_scene('''
-title = "Blackjack"
-description = "Sutton & Barto, Example 5.3."
-seed = 0
-
-[env]
-kind = "gym"
-id = "Blackjack-v1"
-
-[env.kwargs]
-sab = true
-
-[agent]
-algo = "monte-carlo"
-epsilon = 0.0
-exploring_starts = true
-''', source="test", name="blackjack-test")
 
 
 def test_sarsa_lambda_step_updates_the_trace(snap_compare):

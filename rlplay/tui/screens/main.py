@@ -225,10 +225,12 @@ class MainScreen(CommandScreen):
             self.session.watch = None  # everything is on screen (or not a table at all)
             return
 
+        always = [w.states for w in self.query("#book") if hasattr(w, "states")]  # a map of fixed states (Blackjack's)
+
         def watched(obs: Any) -> np.ndarray:
             # The table's rows around the current state (it keeps that one centred), and the grid's window.
             near = np.arange(max(int(obs) - rows, 0), min(int(obs) + rows + 1, n_states))
-            return near if around is None else np.concatenate((around(obs), near))
+            return np.concatenate((near, *always)) if around is None else np.concatenate((around(obs), near, *always))
 
         self.session.watch = watched
 

@@ -8,6 +8,7 @@ from textual.widget import Widget
 
 from rlplay.core.envs.labels import observation_labels
 from rlplay.tui.widgets.approx_views import approx_view
+from rlplay.tui.widgets.blackjack_view import BlackjackView
 from rlplay.tui.widgets.book_views import book_view
 from rlplay.tui.widgets.gym_views import AnsiView, CartPoleView, ObservationView, TupleStateView
 
@@ -19,6 +20,8 @@ def gym_view(scene: Any, env: Any) -> Widget:
         return CartPoleView(id="cartpole")
     if (drawing := approx_view(scene)) is not None:
         return drawing
+    if hasattr(env, "codec") and scene.env.id.startswith("Blackjack"):
+        return BlackjackView(scene.env.id, env.codec, id="book")  # Figure 5.2's policy maps
     if hasattr(env, "codec"):
         return TupleStateView(scene.env.id, env.codec, id="tuple-state")
     if (book := book_view(scene)) is not None:  # the book's small worlds: bandit arms, V(s), a policy map
