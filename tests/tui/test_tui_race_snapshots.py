@@ -84,34 +84,44 @@ def text_of(widget) -> str:
     return "\n".join(strip.text for strip in widget.render_lines(Region(0, 0, *widget.outer_size)))
 
 
-@pytest.mark.parametrize("size", [SMALL, WIDE], ids=["80x24", "120x36"])
-@sync
-async def test_the_race_screen_fits_at_small_and_wide_sizes(size):
+def check_fits(screen, size: tuple[int, int]) -> None:
+    """No panel over another or off the screen, every frame whole, the table's headers whole, help and quit shown."""
     from rlplay.core.race.table import SHORT_HEADER, TABLE_HEADER
-    from rlplay.tui.screens.race import RaceScreen
     from rlplay.tui.widgets.key_bar import KeyBar
 
+    panels = ["#world-0", "#world-1", "#race-settings", "#race-plot", "#race-table"]
+    regions = {name: screen.query_one(name).region for name in panels}
+    width, height = size
+    for name, region in regions.items():  # whole, on screen, not covered by the footer
+        assert region.right <= width and region.bottom <= height - 1 and region.area > 0, (name, region)
+    for i, a in enumerate(panels):
+        for b in panels[i + 1:]:
+            assert not regions[a].overlaps(regions[b]), (a, regions[a], b, regions[b])
+    for name in panels:  # every frame whole: its corners and both sides on every line
+        lines = text_of(screen.query_one(name)).splitlines()
+        assert lines[0][0] + lines[0][-1] + lines[-1][0] + lines[-1][-1] == "╭╮╰╯", (name, lines)
+        assert all(line[0] == line[-1] == "│" for line in lines[1:-1]), (name, lines)
+    table = text_of(screen.query_one("#race-table"))
+    header = table.splitlines()[1].strip("│ ").split()
+    assert header == " ".join(TABLE_HEADER if size == WIDE else SHORT_HEADER).split(), table
+    footer = text_of(screen.query_one(KeyBar))
+    assert "? help" in footer and "q quit" in footer, footer
+    assert screen.max_scroll_y == 0  # nothing below the screen's edge
+
+
+@pytest.mark.parametrize("sizes", [(SMALL, WIDE), (WIDE, SMALL)], ids=["80x24-then-120x36", "120x36-then-80x24"])
+@sync
+async def test_the_race_screen_fits_at_small_and_wide_sizes_and_after_a_resize(sizes):
+    from rlplay.tui.screens.race import RaceScreen
+
     app = race_app(seeds=(0, 1))
-    async with app.run_test(size=size) as pilot:
+    async with app.run_test(size=sizes[0]) as pilot:
         await hand_episodes(3)(pilot)
-        screen = app.screen
-        assert isinstance(screen, RaceScreen)
-        panels = ["#world-0", "#world-1", "#race-settings", "#race-plot", "#race-table"]
-        regions = {name: screen.query_one(name).region for name in panels}
-        width, height = size
-        for name, region in regions.items():  # whole, on screen, not covered by the footer
-            assert region.right <= width and region.bottom <= height - 1 and region.area > 0, (name, region)
-        for i, a in enumerate(panels):
-            for b in panels[i + 1:]:
-                assert not regions[a].overlaps(regions[b]), (a, regions[a], b, regions[b])
-        table = text_of(screen.query_one("#race-table"))
-        header = table.splitlines()[1].strip("│ ").split()
-        words = " ".join(TABLE_HEADER if size == WIDE else SHORT_HEADER).split()
-        assert header == words, table
-        footer = text_of(screen.query_one(KeyBar))
-        assert "? help" in footer and "q quit" in footer, footer
-        for name in panels:  # every frame whole: its corners and both sides on every line
-            lines = text_of(screen.query_one(name)).splitlines()
-            assert lines[0][0] + lines[0][-1] + lines[-1][0] + lines[-1][-1] == "╭╮╰╯", (name, lines)
-            assert all(line[0] == line[-1] == "│" for line in lines[1:-1]), (name, lines)
-        assert screen.max_scroll_y == 0  # nothing below the screen's edge
+        assert isinstance(app.screen, RaceScreen)
+        check_fits(app.screen, sizes[0])
+        await pilot.resize_terminal(*sizes[1])
+        await pilot.pause()
+        check_fits(app.screen, sizes[1])
+        # The figure drawn anew to the new width, paused as it is: its own frame's corner by the panel's edge.
+        top = next(line for line in text_of(app.screen.query_one("#race-plot")).splitlines() if "┌" in line)
+        assert top.rindex("┐") >= sizes[1][0] - 3, top

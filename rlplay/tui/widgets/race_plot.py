@@ -52,7 +52,12 @@ class RacePlot(PlotextPlot):
         self._wanted: tuple | None = None  # the latest figure asked for: (curves, markers)
         self._lock = threading.Lock()
         self._building = False
+        self._shown: tuple | None = None  # the latest (curves, markers) asked for
         self.border_title = self._legend(None, False)
+
+    def on_resize(self) -> None:
+        if self._shown is not None:  # paused or not, the figure is drawn anew at the new size
+            self.show(*self._shown)
 
     def render(self) -> Any:
         # The figure is built off the UI thread (see show); Textual renders it again for any
@@ -90,6 +95,7 @@ class RacePlot(PlotextPlot):
         thread goes on drawing the other panels and answering keys meanwhile; the latest data
         wins. Tests (``app.deterministic``) build it at once, so a snapshot shows it.
         """
+        self._shown = (curves, markers)
         key = (tuple(None if c is None else (c.episodes[-1], c.mean.tobytes(), c.eval_means) for c in curves),
                markers, self.size)
         if key == self._key:
