@@ -65,9 +65,11 @@ async def test_the_policy_map_is_the_agents_greedy_policy_after_monte_carlo_es()
 
 def trained(episodes: int):
     async def run_before(pilot) -> None:
+        await pilot.pause()
         await pilot.app.settle()
         pilot.app.engine.submit(Job("call", call=lambda s: s.run(episodes=episodes) and None))
         await pilot.app.settle()
+        await pilot.pause()
         await pilot.press("n")  # the hand in play marked
         await pilot.app.settle()
         await pilot.pause()
