@@ -55,7 +55,7 @@ async def test_the_policy_map_is_the_agents_greedy_policy_after_monte_carlo_es()
         await pilot.pause()
         right = check_the_maps(app)
         print(f"seed {app.session.seed}: the map agrees with the exact optimum in {right} of 200 states")
-        # 20 seeds drawn at random, 20,000 episodes: 159-176 of 200 (see the closing note of issue 20).
+        # 20 seeds drawn at random, 20,000 episodes each: 157-179 of 200, median 168 (closing note of issue 20).
         assert right >= 150, right
         await pilot.resize_terminal(80, 24)  # one character a cell
         await pilot.pause()
