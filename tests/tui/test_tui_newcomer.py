@@ -35,3 +35,17 @@ async def test_the_inspector_shows_a_td_error_of_rounding_noise_as_zero():
         shown = str(inspector.render())
         assert 0 < abs(inspector._step.update.td_error) < 1e-12  # the same step as in first_noisy_step
         assert "TD error 0.00" in shown and "e-1" not in shown, shown
+
+
+def test_episode_ticks_are_whole_numbers_never_twice_on_one():
+    from rlplay.tui.widgets.plot_range import episode_ticks
+
+    cases = {(224, 8757, 70): ["2,000", "4,000", "6,000", "8,000"], (1, 1, 70): ["1"], (1, 2, 70): ["1", "2"],
+             (1, 250, 70): ["50", "100", "150", "200", "250"], (3, 7, 200): ["3", "4", "5", "6", "7"]}
+    for (first, last, width), labels in cases.items():
+        ticks, shown = episode_ticks(first, last, width)
+        assert shown == labels, (first, last, shown)
+        assert all(t == int(t) for t in ticks) and len(set(ticks)) == len(ticks)
+    for last in range(1, 3000, 7):  # any range: whole, distinct, inside it, no more than the width allows
+        ticks, _ = episode_ticks(1, last, 60)
+        assert len(set(ticks)) == len(ticks) <= 5 and all(t == int(t) and 1 <= t <= last for t in ticks), (last, ticks)
