@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 from rlplay.cli.flags import (
@@ -25,6 +26,8 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("scene", nargs="?", default=None, help="bundled scene name or a .toml file (default: gridworld)")
     play.add_argument("--load", metavar="FILE", help="open a saved agent (with --algo policy-evaluation: evaluate its greedy policy)")
     play.add_argument("--human", action="store_true", help='start in "you play": your keys take the actions (m hands back)')
+    play.add_argument("--speed", type=_speed, metavar="STEPS|max", default=argparse.SUPPRESS,
+                      help="steps per second to train at (default: a pace you can follow on small worlds; max: flat out)")
     add_run_flags(play)
 
     train = sub.add_parser("train", help="train headless and report", description=(
@@ -183,3 +186,16 @@ def add_result_commands(sub: argparse._SubParsersAction) -> None:
     tune.add_argument("--resume", action="store_true", help="carry on the study in DIR")
     tune.add_argument("--json", action="store_true", help="print the result as JSON as the last line")
     tune.add_argument("--quiet", action="store_true", help="no progress bar or live table")
+
+
+def _speed(text: str) -> float | None:
+    """``--speed``: steps per second over 0, or ``max`` (flat out)."""
+    if text.strip().lower() == "max":
+        return None
+    try:
+        rate = float(text)
+    except ValueError:
+        rate = math.nan
+    if not rate > 0 or math.isinf(rate):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected steps per second (a number over 0) or max")
+    return rate

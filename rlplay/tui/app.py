@@ -26,6 +26,7 @@ from rlplay.core.run.user_code import AgentRaised
 from rlplay.tui.agent_watch import AgentWatcher, fits_quietly
 from rlplay.tui.engine import RELOAD, Engine, Job
 from rlplay.tui.keys import CommandScreen
+from rlplay.tui.pace import SPEEDS
 from rlplay.tui.widgets.error_panel import clear_agent_error, show_agent_error
 from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
@@ -36,7 +37,6 @@ if TYPE_CHECKING:
     from rlplay.core.race.runner import Race
     from rlplay.core.world.editing import SceneDraft
 
-SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
 
 
 class EngineError(Message):

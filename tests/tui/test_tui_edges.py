@@ -179,7 +179,8 @@ async def test_grid_colours_follow_the_theme():
         grid = app.screen.query_one("#grid")
 
         def cell_background(row: int, col: int) -> str:
-            segments = [s for s in grid.render_line(row) if s.text.strip() or s.style.bgcolor]
+            h = grid.layout().h  # the row's middle line, where its glyphs are
+            segments = [s for s in grid.render_line(row * h + (h - 1) // 2) if s.text.strip() or s.style.bgcolor]
             return segments[col].style.bgcolor.triplet.hex
 
         dark_floor, dark_goal = cell_background(0, 0), cell_background(3, 11)

@@ -115,10 +115,11 @@ async def test_the_mouse_paints_one_stroke_one_undo():
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("number_sign")  # the brush: a wall (at the start cell)
         grid = app.screen.query_one(MapEditor)
-        await pilot.mouse_down(grid, offset=(3 * 2 + 1, 1))
+        w, h = grid.cell_shape()  # row 1's last line, each column's last character: the cells' edges
+        await pilot.mouse_down(grid, offset=(w * 2 + w - 1, 2 * h - 1))
         for col in (3, 4):
-            await pilot.hover(grid, offset=(3 * col + 1, 1))
-        await pilot.mouse_up(grid, offset=(3 * 4 + 1, 1))
+            await pilot.hover(grid, offset=(w * col + w - 1, 2 * h - 1))
+        await pilot.mouse_up(grid, offset=(w * 4, h))
         assert draft.rows[1] == "..###.." and grid.cursor == (1, 4)
         await pilot.press("u")
         assert draft.rows[1] == "......." and draft.rows[0][0] == "#"

@@ -9,10 +9,11 @@ Pure functions of what they are given: :class:`~rlplay.tui.widgets.grid_view.Gri
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Any, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 from rich.color import Color
+from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
 
@@ -38,6 +39,31 @@ NOT_OPTIMAL = Style(color="rgb(255,90,200)", bold=True)  # magenta: apart from t
 NOT_OPTIMAL_GLYPH = "×"  # where arrows are off
 PATH = Style(bgcolor="rgb(30,90,150)")  # the greedy path drawn by g
 LOOP = Style(bgcolor="rgb(150,40,150)")  # the part of it that repeats for ever
+
+
+class Cell(NamedTuple):
+    """A cell as drawn: its glyph (and style) on its middle line, a value written above it if any,
+    and the style (and character) of its other lines, as big as the cell is."""
+
+    glyph: str
+    style: Style
+    number: str | None
+    plain: Style
+    fill: str = " "
+
+
+def cell_line(cells: Sequence[Cell], line: int, w: int, h: int, base: Style) -> list[Segment]:
+    """Line ``line`` (of ``h``) of a row of cells ``w`` characters wide."""
+    segments = []
+    for cell in cells:
+        if cell.number is None:
+            text, style = (cell.glyph, cell.style) if line == (h - 1) // 2 else (None, cell.plain)
+        else:  # the value, and the glyph under it, around the middle
+            top = (h - 2) // 2
+            text, style = ((cell.number, cell.plain) if line == top else (cell.glyph, cell.style) if line == top + 1
+                           else (None, cell.plain))
+        segments.append(Segment(cell.fill * w if text is None else text.center(w) if w > 1 else text, base + style))
+    return segments
 
 
 @lru_cache(maxsize=4096)

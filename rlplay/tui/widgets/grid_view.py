@@ -1,14 +1,15 @@
 """The grid world drawn in text: cells tinted by value, greedy arrows, the trail and the agent.
 
-A frame costs the same on any size of world: only the cells on screen are drawn (line by line,
-no layout of the whole map), and on a world bigger than the panel the view follows the agent,
-centred on it: a pure function of where it is and of the panel's size, so which positions a poll
-happened to see never changes the picture. :meth:`GridView.watched` tells the session which
+Each cell is as big as the panel allows (:mod:`rlplay.tui.widgets.fit`): a small world fills its
+panel, a big one is drawn a character per cell. A frame costs the same on any size of world: only
+the cells on screen are drawn (line by line, no layout of the whole map), and on a world bigger
+than the panel the view follows the agent, centred on it: a pure function of where it is and of
+the panel's size, so which positions a poll happened to see never changes the picture. :meth:`GridView.watched` tells the session which
 states that is, so it copies only those while training.
 
 DP agents hand over their policy π(a|s): every action with π > 0 gets an arrow, and where the
-cells have room their values are written on them as numbers (two lines per row of cells). The
-wind's strength is drawn under each column.
+cells have room their values are written on them as numbers, over the arrows. The wind's
+strength is drawn under each column.
 
 With the optimum overlay (``optimum_mode``) cells whose greedy action is not optimal are marked,
 the tint can show V* or the error V − V*, and a line compares the whole policy with π*.
@@ -16,10 +17,9 @@ the tint can show V* or the error V − V*, and a line compares the whole policy
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
-from rich.segment import Segment
 from rich.style import Style
 from rich.text import Text
 from textual.geometry import Region
@@ -32,6 +32,7 @@ from rlplay.tui.widgets.grid_cells import (
     AGENT,
     ARROW,
     ARROWS,
+    Cell,
     FIXED,
     GLYPHS,
     LOOP,
@@ -43,17 +44,28 @@ from rlplay.tui.widgets.grid_cells import (
     UNMODELLED,
     WALL,
     arrows_text,
+    cell_line,
     kinds_line,
     optimum_lines,
     tint,
     wind_row,
 )
+from rlplay.tui.widgets.fit import GROW_SHARE, NUMBER_WIDTH, cell_size, panel_room
 from rlplay.tui.widgets.palette import DEFAULT_SCALE, fmt, scale_styles, value_colours
 from rlplay.tui.widgets.theme_colours import GridColours, grid_colours
 
-NUMBER_WIDTH = 7  # a cell with its value written on it: "-14.00" and a space
 OPTIMUM_MODES = ("off", "marks", "V*", "V − V*")  # what `o` cycles through
 MIN_ROWS = 3
+
+
+class Layout(NamedTuple):
+    """How a frame is laid out: each cell's characters and lines, the rows and columns on screen, the legend."""
+
+    w: int
+    h: int
+    rows: int
+    cols: int
+    legend: list[Text]
 
 
 def window(centre: int, shown: int, size: int) -> int:
@@ -113,33 +125,28 @@ class GridView(Widget):
         self.refresh()
 
     # --- what is on screen -----------------------------------------------------------------
-    def _cell_width(self) -> int:
-        room = self.parent.size.width if self.parent is not None else 80
-        if self._policy is not None and self.show_values and self.env.ncols * NUMBER_WIDTH <= room:
-            return NUMBER_WIDTH
-        for width in (3, 2, 1):
-            if self.env.ncols * width <= room:
-                return width
-        return 1
-
-    def _cols(self) -> int:
-        parent = self.parent
-        if parent is None or not parent.size.width:  # not laid out yet
-            return self.env.ncols
-        return min(self.env.ncols, max(parent.size.width // self._cell_width(), 1))
+    def layout(self) -> Layout:
+        """Each cell's size, the cells that fit and the legend: the width decides the cells' width,
+        what is left of the panel's height under the legend their lines, then how many rows fit."""
+        nrows, ncols = self.env.nrows, self.env.ncols
+        width, height = panel_room(self)
+        numbers = self._policy is not None and self.show_values
+        w = cell_size(nrows, ncols, width, height, numbers)[0]
+        laid_out = self.parent is not None and self.parent.size.width > 0
+        cols = min(ncols, max(width // w, 1)) if laid_out else ncols
+        legend = self._legend(w, cols)
+        if height is None:
+            return Layout(*cell_size(nrows, ncols, width, None, numbers), nrows, cols, legend)
+        room = height - len(legend) - self._wind_lines()
+        # Two legend lines kept for the cells' height: a legend that wraps now and then must not resize them.
+        grow = panel_room(self, GROW_SHARE)[1] or height
+        w, h = cell_size(nrows, ncols, width, max(grow - max(len(legend), 2) - self._wind_lines(), 1), numbers)
+        return Layout(w, h, min(nrows, max(room // h, MIN_ROWS)), cols, legend)
 
     def shown(self) -> tuple[int, int]:
         """(rows, columns) of cells that fit the panel (its container's max-height): the whole world when it fits."""
-        rows, parent = self.env.nrows, self.parent
-        limit = None if parent is None else parent.styles.max_height
-        if limit is not None and parent.parent is not None and parent.parent.size.height:
-            room = int(limit.resolve(parent.parent.size, self.app.size)) - parent.styles.gutter.height
-            room -= len(self._legend(self._cell_width())) + self._wind_lines()
-            rows = min(rows, max(room // self._lines_per_row(), MIN_ROWS))
-        return rows, self._cols()
-
-    def _lines_per_row(self) -> int:
-        return 2 if self._cell_width() == NUMBER_WIDTH else 1
+        layout = self.layout()
+        return layout.rows, layout.cols
 
     def _wind_lines(self) -> int:
         return 1 if self.env.spec_grid.wind else 0
@@ -204,10 +211,7 @@ class GridView(Widget):
         self._colours = None if self._values is None else value_colours(self._values, low, high, self.colours.scale).tolist()
         self._finite = None if self._values is None else np.isfinite(self._values).tolist()
         # A layout pass costs far more than a repaint: only when the widget's size changed.
-        w = self._cell_width()
-        lines = self._legend(w)
-        size = (max(shown[1] * w, *(line.cell_len for line in lines)),
-                shown[0] * self._lines_per_row() + self._wind_lines() + len(lines))
+        size = self._content_size(self.layout())
         self.refresh(layout=size != self._drawn_size)
         self._drawn_size = size
 
@@ -243,43 +247,47 @@ class GridView(Widget):
             low, high = -max(abs(low), abs(high)), max(abs(low), abs(high))
         return low, high
 
+    def _content_size(self, layout: Layout) -> tuple[int, int]:
+        return (max(layout.cols * layout.w, *(line.cell_len for line in layout.legend)),
+                layout.rows * layout.h + self._wind_lines() + len(layout.legend))
+
     def get_content_width(self, container, viewport) -> int:
-        w = self._cell_width()
-        return max(self.shown()[1] * w, *(line.cell_len for line in self._legend(w)))
+        return self._content_size(self.layout())[0]
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return self.shown()[0] * self._lines_per_row() + self._wind_lines() + len(self._legend(self._cell_width()))
+        return self._content_size(self.layout())[1]
 
     def render_lines(self, crop: Region) -> list[Strip]:
-        shown = self.shown()
-        if shown != self._prepared_for and self._snap is not None:  # resized since the last snapshot
+        if self.shown() != self._prepared_for and self._snap is not None:  # resized since the last snapshot
             self._prepare(self._snap)
-        self._frame = (self.shown(), self._legend(self._cell_width()))  # once per render, not per line
+        self._frame = (self.layout(), {})  # once per render, not per line; the rows' cells as drawn
         try:
             return super().render_lines(crop)
         finally:
             self._frame = None
 
     def render_line(self, y: int) -> Strip:
-        (rows, cols), legend = self._frame or (self.shown(), self._legend(self._cell_width()))
+        layout, rows_drawn = self._frame or (self.layout(), {})
         base = self.rich_style
-        if (rows, cols) != self._prepared_for:
+        if (layout.rows, layout.cols) != self._prepared_for:
             self._values = self._greedy = self._wrong = self._colours = None  # nothing to draw until prepared
-        per_row = self._lines_per_row()
-        if y < rows * per_row:
-            return Strip(self._row(y // per_row, cols, base, numbers=per_row == 2 and y % 2 == 0))
-        y -= rows * per_row
+        if y < layout.rows * layout.h:
+            row = y // layout.h
+            if row not in rows_drawn:
+                rows_drawn[row] = self._row(row, layout)
+            return Strip(cell_line(rows_drawn[row], y % layout.h, layout.w, layout.h, base))
+        y -= layout.rows * layout.h
         if y < self._wind_lines():
-            wind = wind_row(self.env.spec_grid, self._origin[1], self._cols(), self._cell_width())
+            wind = wind_row(self.env.spec_grid, self._origin[1], layout.cols, layout.w)
             return Strip(wind.render(self.app.console)).apply_style(base)
         y -= self._wind_lines()
-        if y < len(legend):
-            return Strip(legend[y].render(self.app.console)).apply_style(base)
+        if y < len(layout.legend):
+            return Strip(layout.legend[y].render(self.app.console)).apply_style(base)
         return Strip.blank(self.size.width, base)
 
-    def _row(self, y: int, cols: int, base: Style, numbers: bool = False) -> list[Segment]:
-        """Row ``y`` on screen; ``numbers``: the line of values written on cells (DP agents, room to spare)."""
-        w = self._cell_width()
+    def _row(self, y: int, layout: Layout) -> list[Cell]:
+        """Row ``y`` on screen, each cell as drawn; with room (DP agents) a value written over the arrows."""
+        w, cols = layout.w, layout.cols
         ncols = self.env.ncols
         top, left = self._origin
         low, high = self._range
@@ -289,25 +297,26 @@ class GridView(Widget):
         greedy_row = greedy[y].tolist() if greedy is not None else ()
         wrong_row = wrong[y].tolist() if wrong is not None else ()
         arrows = self.show_policy and greedy is not None and values is not None and high > low
-        with_numbers = w == NUMBER_WIDTH  # then arrows need no spread of values: the numbers say it
+        with_numbers = w >= NUMBER_WIDTH and layout.h >= 2 and self._policy is not None and self.show_values
         known = self._known
         kinds, trail = self.kinds, self._trail
         FIXED, WALL, PLAIN, AGENT, TRAIL, ARROW, _ = self.colours  # the theme's
-        segments = []
+        cells = []
         for x in range(cols):
             s = (top + y) * ncols + left + x
             kind = kinds[s]
             if kind == "wall":
-                segments.append(Segment("█" * w, base + WALL))
+                cells.append(Cell("█" * w, WALL, None, WALL, fill="█"))
                 continue
             style = FIXED.get(kind)
             if style is None:
                 style = tint(*colours[x]) if tinted and finite[x] else PLAIN
                 if known is not None and s not in known:
                     style = UNMODELLED
-            glyph = GLYPHS[kind]
+            glyph, number, plain = GLYPHS[kind], None, style
             if with_numbers:
-                glyph, style = self._number_cell(s, kind, style, numbers, values[y, x] if values is not None else np.nan)
+                number = fmt(float(values[y, x])) if kind in ("floor", "start") and values is not None else glyph
+                glyph, style = self._under_number(s, kind, style, greedy_row[x] if greedy_row else 0, w)
             elif s == self._agent:
                 glyph, style = "●", style + AGENT
             elif kind in ("floor", "start"):
@@ -321,27 +330,24 @@ class GridView(Widget):
                 elif on_trail:
                     glyph, style = "·" if kind == "floor" else glyph, style + TRAIL
             if s in self.marked[0] and kind in ("floor", "start"):
-                style = style + (LOOP if s in self.marked[1] else PATH)
-            segments.append(Segment(glyph.center(w) if w > 1 else glyph, base + style))
-        return segments
+                mark = LOOP if s in self.marked[1] else PATH
+                style, plain = style + mark, plain + mark
+            cells.append(Cell(glyph, style, number, plain))
+        return cells
 
     def _arrows(self, s: int, greedy: int, w: int) -> str:
         return arrows_text(self.arrows, greedy, w, None if self._policy is None else self._policy[s])
 
-    def _number_cell(self, s: int, kind: str, style: Style, numbers: bool, value: float) -> tuple[str, Style]:
-        """A cell two lines high: its value as a number, then the policy's arrows (or the agent)."""
+    def _under_number(self, s: int, kind: str, style: Style, greedy: int, w: int) -> tuple[str, Style]:
+        """What a cell with its value written on it shows under the value: the agent or the policy's arrows."""
         AGENT, TRAIL, ARROW = self.colours.agent, self.colours.trail, self.colours.arrow  # the theme's
-        if numbers:
-            return (fmt(float(value)) if kind in ("floor", "start") else GLYPHS[kind]), style
         if s == self._agent:
             return "●", style + AGENT
         if kind in ("floor", "start") and self.show_policy and self._greedy is not None:
-            top, left = self._origin
-            greedy = int(self._greedy[s // self.env.ncols - top, s % self.env.ncols - left])
-            return self._arrows(s, greedy, NUMBER_WIDTH - 1), style + (TRAIL if self.show_trail and s in self._trail else ARROW)
+            return self._arrows(s, int(greedy), w - 1), style + (TRAIL if self.show_trail and s in self._trail else ARROW)
         return ("S" if kind == "start" else ""), style
 
-    def _legend(self, w: int) -> list[Text]:
+    def _legend(self, w: int, cols: int) -> list[Text]:
         """What the colours mean: one line if it fits the map's width, else two; then the optimum."""
         kinds = kinds_line(self._present, self.colours, bool(self.env.spec_grid.wind), self._known is not None)
         scale = Text(no_wrap=True, overflow="crop")
@@ -356,7 +362,7 @@ class GridView(Widget):
             scale.append(f" {fmt(high)}", "dim")
         else:
             scale.append("values " + ("off" if not self.show_values else "all equal"), "dim")
-        room = max(self._cols() * w, 30)
+        room = max(cols * w, 30)
         lines = [Text.assemble(kinds, "  ", scale)] if kinds.cell_len + 2 + scale.cell_len <= room else [kinds, scale]
         if self.optimum_mode != "off":
             width = max(room, self.parent.size.width if self.parent is not None else room)

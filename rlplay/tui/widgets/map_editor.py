@@ -19,6 +19,7 @@ from textual.widget import Widget
 from rlplay.core.errors import RlplayError
 from rlplay.core.world.editing import KIND_CHARS, SceneDraft
 from rlplay.tui.keys import Key
+from rlplay.tui.widgets.fit import cell_size, panel_room
 from rlplay.tui.widgets.grid_cells import FIXED, GLYPHS, PLAIN, WALL
 
 CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell
@@ -77,16 +78,16 @@ class MapEditor(Widget, can_focus=True):
         self._stroke = False
 
     # --- drawing ---------------------------------------------------------------------------
-    def _cell_width(self) -> int:
-        room = self.parent.size.width if self.parent is not None else 80
-        ncols = self.draft.shape[1]
-        return next((w for w in (3, 2) if ncols * w <= room), 1)
+    def cell_shape(self) -> tuple[int, int]:
+        width, height = panel_room(self)
+        nrows, ncols = self.draft.shape
+        return cell_size(nrows, ncols, width, None if height is None else height - bool(self._wind()))
 
     def get_content_width(self, container, viewport) -> int:
-        return self.draft.shape[1] * self._cell_width()
+        return self.draft.shape[1] * self.cell_shape()[0]
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return self.draft.shape[0] + bool(self._wind())
+        return self.draft.shape[0] * self.cell_shape()[1] + bool(self._wind())
 
     def _wind(self) -> list[int]:
         """The wind under each column, if the map has one (of the right length to draw)."""
@@ -95,22 +96,15 @@ class MapEditor(Widget, can_focus=True):
         return wind if ok else []
 
     def render(self) -> Text:
-        w = self._cell_width()
+        w, h = self.cell_shape()
         text = Text(no_wrap=True, overflow="crop")
         for i, row in enumerate(self.draft.rows):
-            if i:
-                text.append("\n")
-            for j, char in enumerate(row):
-                glyph, style = self._glyph(char)
-                if (i, j) in self.marks:
-                    style = PROBLEM
-                if (i, j) == self.cursor and w == 3:
-                    text.append(f"[{glyph}]", style + Style(bold=True))
-                elif (i, j) == self.cursor:
-                    text.append(("·" if glyph == "█" else glyph).center(w), style + CURSOR)
-                else:
-                    text.append(glyph * w if char in self.draft.legend and self.draft.legend[char].kind == "wall"
-                                else glyph.center(w), style)
+            cells = [self._cell(i, j, char, w) for j, char in enumerate(row)]
+            for line in range(h):
+                if i or line:
+                    text.append("\n")
+                for middle, other, style in cells:  # the glyph on the middle line, as the playground draws it
+                    text.append(middle if line == (h - 1) // 2 else other, style)
         wind = self._wind()
         if wind:  # as the playground draws it: the upward push under each column
             text.append("\n")
@@ -118,6 +112,22 @@ class MapEditor(Widget, can_focus=True):
                 mark = (str(strength) if strength else "·").center(w)[:w]
                 text.append(mark, "bold" if j == self.cursor[1] else "dim")
         return text
+
+    def _cell(self, i: int, j: int, char: str, w: int) -> tuple[str, str, Style]:
+        """Cell (i, j) ``w`` wide: its middle line, its other lines and their style."""
+        glyph, style = self._glyph(char)
+        wall = char in self.draft.legend and self.draft.legend[char].kind == "wall"
+        if (i, j) in self.marks:
+            style = PROBLEM
+        if (i, j) == self.cursor and w >= 3:  # brackets around the cell, on all its lines
+            inside = w - 2
+            fill = "█" * inside if wall else " " * inside
+            return f"[{glyph * inside if wall else glyph.center(inside)}]", f"[{fill}]", style + Style(bold=True)
+        if (i, j) == self.cursor:
+            return ("·" if glyph == "█" else glyph).center(w), " " * w, style + CURSOR
+        if wall:
+            return glyph * w, glyph * w, style
+        return glyph.center(w), " " * w, style
 
     def _glyph(self, char: str) -> tuple[str, Style]:
         cell = self.draft.legend.get(char)
@@ -189,7 +199,8 @@ class MapEditor(Widget, can_focus=True):
         offset = event.get_content_offset(self)
         if offset is None:
             return None
-        i, j = offset.y, offset.x // self._cell_width()
+        w, h = self.cell_shape()
+        i, j = offset.y // h, offset.x // w
         nrows, ncols = self.draft.shape
         return (i, j) if 0 <= i < nrows and 0 <= j < ncols else None
 

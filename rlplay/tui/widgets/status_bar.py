@@ -54,11 +54,15 @@ class StatusBar(Widget):
             text.append(" ▶ running ", "bold black on rgb(90,200,110)")
         else:
             text.append(" ‖ paused  ", "bold black on rgb(240,200,90)")
+        if self.speed is not None:  # a pace to watch: first, how to go faster (cut last on a narrow bar)
+            text.append(" speed ", "dim")
+            text.append(speed_label(self.speed), "bold")
+            text.append(" + faster ", "dim")
         parts = [
             ("Episode", f"{episodes:,}"), ("Steps", f"{steps:,}"), ("last", fmt(last)),
             ("mean100", fmt(mean)), ("ε", fmt(epsilon) if epsilon is not None else "–"),
-            ("steps/s", f"{rate:,}" if rate is not None else "–"), ("speed", speed_label(self.speed)),
-        ]
+            ("steps/s", f"{rate:,}" if rate is not None else "–"),
+        ] + ([("speed", speed_label(self.speed))] if self.speed is None else [])
         for name, value in parts:
             text.append(f"  {name} " if name != "Episode" else f" {name} ", "dim")
             text.append(value, "bold")
