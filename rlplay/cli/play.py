@@ -19,10 +19,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp
-    from rlplay.tui.pace import default_speed
+    from rlplay.tui.pace import starting_speed
 
-    speed = getattr(args, "speed", "default")  # absent: not given; None: max
-    app = RlplayApp(session, speed=default_speed(session.scene) if speed == "default" else speed)
+    app = RlplayApp(session, speed=starting_speed(args, session.scene))
     app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
     app.run()
     return 0

@@ -19,6 +19,11 @@ WATCHABLE = 1000  # faster than this nobody follows the agent: flat out instead
 CARTPOLE_PACE = 50  # steps/s: CartPole's own time step is 0.02 s
 
 
+def starting_speed(args: Any, scene: Any) -> float | None:
+    """``rlplay play``'s speed: ``--speed`` if given (a number, or None for max), else the scene's pace."""
+    return args.speed if hasattr(args, "speed") else default_speed(scene)
+
+
 def default_speed(scene: Any) -> float | None:
     """The speed training starts at on ``scene`` (steps/s, one of SPEEDS; None: flat out)."""
     if scene.is_grid:

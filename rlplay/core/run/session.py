@@ -189,6 +189,7 @@ class Session:
         evaluate_if_due()  # one a pause cut short runs first, at the step it was due
         if self.failed is not None:  # the step the agent's code raised in, before any other
             retry(self)
+        wake = time.perf_counter()  # slow motion's next step
         while not should_stop() and not evals.stop_now:
             chunk = 1 if rate else 64
             if evals.next_at is not None:  # end the chunk on the step an evaluation is due
@@ -219,7 +220,8 @@ class Session:
                 self.snapshot = self._make_snapshot(None, watched=True)
                 last_publish = now
             if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
-                wake = time.perf_counter() + 1.0 / rate
+                # On a schedule, not a fixed nap: a late wake (a loaded machine) is made up, up to a quarter second.
+                wake = max(wake + 1.0 / rate, time.perf_counter() - 0.25)
                 while not should_stop() and (left := wake - time.perf_counter()) > 0:
                     nap(min(left, 0.02))
         elapsed = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)

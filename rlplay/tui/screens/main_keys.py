@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rlplay.tui.keys import priority_key
+from rlplay.tui.pace import SPEEDS
 
 _key = priority_key  # each of the playground's keys works while a field has focus
 
@@ -18,6 +19,7 @@ MAIN_KEYS = [
     _key("r", "reset", "reset", title="Reset agent", help="A fresh agent; scene and hyperparameters stay"),
     _key("plus,equals_sign", "speed(1)", "faster"),
     _key("minus", "speed(-1)", "slower"),
+    _key("asterisk", f"speed({len(SPEEDS)})", "flat out", show=False, title="Speed max", help="Train as fast as it goes"),
     _key("v", "toggle('show_values')", "values", title="Toggle values", help="Show or hide the values"),
     _key("p", "toggle('show_policy')", "arrows", title="Toggle policy arrows", help="Show or hide the policy arrows"),
     _key("t", "toggle('show_trail')", "trail", show=False, title="Toggle trail", help="Show or hide the trail"),

@@ -1,6 +1,6 @@
 """The grid world drawn in text: cells tinted by value, greedy arrows, the trail and the agent.
 
-Each cell is as big as the panel allows (:mod:`rlplay.tui.widgets.fit`): a small world fills its
+Each cell is as big as the panel allows (:mod:`rlplay.tui.widgets.sizing`): a small world fills its
 panel, a big one is drawn a character per cell. A frame costs the same on any size of world: only
 the cells on screen are drawn (line by line, no layout of the whole map), and on a world bigger
 than the panel the view follows the agent, centred on it: a pure function of where it is and of
@@ -50,7 +50,7 @@ from rlplay.tui.widgets.grid_cells import (
     tint,
     wind_row,
 )
-from rlplay.tui.widgets.fit import GROW_SHARE, NUMBER_WIDTH, cell_size, panel_room
+from rlplay.tui.widgets.sizing import GROW_SHARE, NUMBER_WIDTH, cell_size, panel_room
 from rlplay.tui.widgets.palette import DEFAULT_SCALE, fmt, scale_styles, value_colours
 from rlplay.tui.widgets.theme_colours import GridColours, grid_colours
 

@@ -13,12 +13,14 @@ from textual.widget import Widget
 
 from rlplay.core.envs.labels import tuple_text
 from rlplay.tui.widgets.braille import Braille
+from rlplay.tui.widgets.sizing import ASPECT, GROW_SHARE, panel_room
 from rlplay.tui.widgets.palette import fmt
 
 X_LIMIT = 2.4  # CartPole ends when |x| passes this
 THETA_LIMIT = math.radians(12)  # or when |θ| passes this
 POLE_CELLS = 7  # pole length in rows (a cell is about twice as tall as it is wide)
-SMALL_POLE_CELLS = 4  # in terminals under 30 rows
+SMALL_POLE_CELLS = 4  # in terminals under 30 rows, and at least
+CART_LENGTH = 0.4  # metres, as gymnasium draws it (the pole is 1 m, the track 4.8 m)
 
 
 def raw_observation(snap: Any) -> np.ndarray | None:
@@ -30,6 +32,8 @@ def raw_observation(snap: Any) -> np.ndarray | None:
 
 
 class CartPoleView(Widget):
+    """The cart on its track and the pole at its angle, drawn to the panel's size."""
+
     DEFAULT_CSS = """
     CartPoleView { width: 1fr; height: auto; }
     """
@@ -45,41 +49,52 @@ class CartPoleView(Widget):
             self._obs = obs
             self.refresh()
 
-    def _pole_cells(self) -> int:
-        return POLE_CELLS if self.app.size.height >= 30 else SMALL_POLE_CELLS
+    def _shape(self) -> tuple[int, int, int]:
+        """(pole rows, cart rows, cart width) in proportion to the panel's width, as gymnasium draws
+        it (a 1 m pole, a 0.4 m cart on a 4.8 m track), the pole kept within the panel's height."""
+        per_metre = (max(self.size.width, 20) - 5) / (2 * X_LIMIT)
+        room = panel_room(self, GROW_SHARE)[1]
+        if room is None:  # no panel to fit: as tall as the terminal allows
+            pole = POLE_CELLS if self.app.size.height >= 30 else SMALL_POLE_CELLS
+        else:  # the pole, the cart (a quarter of it), the track, a margin and the numbers fit
+            pole = max(SMALL_POLE_CELLS, min(round(per_metre / ASPECT), (room - 3) * 4 // 5))
+        cart_rows = max(1, pole // 4)  # 0.24 m high: a quarter of the pole
+        return pole, cart_rows, max(5, round(CART_LENGTH * per_metre) | 1)
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return self._pole_cells() + 4
+        pole, cart_rows, _ = self._shape()
+        return pole + cart_rows + 3
 
     def render(self) -> Text:
         width = max(self.size.width, 20)
-        pole_cells = self._pole_cells()
-        height = pole_cells + 3  # pole rows, cart row, track row, margin
+        pole_cells, cart_rows, cart_width = self._shape()
+        height = pole_cells + cart_rows + 2  # pole rows, cart rows, track row, margin
         canvas = [[" "] * width for _ in range(height)]
         styles: dict[tuple[int, int], str] = {}
         if self._obs is None:
             return Text("no observation yet", style="dim")
         x, x_dot, theta, theta_dot = self._obs
-        track_row, cart_row = height - 1, height - 2
+        track_row, cart_top = height - 1, height - 1 - cart_rows
         for c in range(width):
             canvas[track_row][c] = "─"
         # Track ends (|x| = 2.4) marked; the cart's centre is placed proportionally between them.
         left, right = 2, width - 3
         canvas[track_row][left], canvas[track_row][right] = "┴", "┴"
         centre = round(left + (min(max(x, -X_LIMIT), X_LIMIT) + X_LIMIT) / (2 * X_LIMIT) * (right - left))
-        for c in range(centre - 2, centre + 3):
-            if 0 <= c < width:
-                canvas[cart_row][c] = "█"
-                styles[(cart_row, c)] = "bold rgb(120,170,255)"
+        for r in range(cart_top, track_row):
+            for c in range(centre - cart_width // 2, centre + cart_width // 2 + 1):
+                if 0 <= c < width:
+                    canvas[r][c] = "█"
+                    styles[(r, c)] = "bold rgb(120,170,255)"
         # The pole in braille, from the cart's top at its angle θ (positive leans right), over dotted
         # lines at ±12°, where the episode ends (as it does when the cart passes a ┴).
-        pole = Braille(width, cart_row)
-        pivot_x, pivot_y, length = 2 * centre + 0.5, 4 * cart_row - 1, 4 * pole_cells - 1
+        pole = Braille(width, cart_top)
+        pivot_x, pivot_y, length = 2 * centre + 0.5, 4 * cart_top - 1, 4 * pole_cells - 1
         for side in (-1, 1):
             pole.ray(pivot_x, pivot_y, side * THETA_LIMIT, length, "red", every=3)
         for dx in (-0.5, 0.5):  # two dots wide: the centre cell's column when upright
             pole.ray(pivot_x + dx, pivot_y, theta, length, "bold rgb(255,200,80)")
-        for r in range(cart_row):
+        for r in range(cart_top):
             for c in range(width):
                 if (ch := pole.cell(r, c)) is not None:
                     canvas[r][c], styles[(r, c)] = ch, pole.styles[r][c]

@@ -19,7 +19,7 @@ from textual.widget import Widget
 from rlplay.core.errors import RlplayError
 from rlplay.core.world.editing import KIND_CHARS, SceneDraft
 from rlplay.tui.keys import Key
-from rlplay.tui.widgets.fit import cell_size, panel_room
+from rlplay.tui.widgets.sizing import cell_size, panel_room
 from rlplay.tui.widgets.grid_cells import FIXED, GLYPHS, PLAIN, WALL
 
 CURSOR = Style(color="black", bgcolor="rgb(255,220,60)", bold=True)  # too narrow for [ ]: a yellow cell

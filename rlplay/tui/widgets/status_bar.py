@@ -57,7 +57,7 @@ class StatusBar(Widget):
         if self.speed is not None:  # a pace to watch: first, how to go faster (cut last on a narrow bar)
             text.append(" speed ", "dim")
             text.append(speed_label(self.speed), "bold")
-            text.append(" + faster ", "dim")
+            text.append("  + faster  * max ", "dim")
         parts = [
             ("Episode", f"{episodes:,}"), ("Steps", f"{steps:,}"), ("last", fmt(last)),
             ("mean100", fmt(mean)), ("ε", fmt(epsilon) if epsilon is not None else "–"),
