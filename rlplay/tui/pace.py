@@ -2,9 +2,9 @@
 
 Flat out, a small grid world is solved before the eye can follow one episode. So unless told
 otherwise (``rlplay play --speed``), the playground starts at a pace a person can follow: on a
-grid world about two steps a second per cell, so that the first (wandering) episodes take a few
-seconds whatever the size, and CartPole at its own pace, 50 steps a second (one step is 0.02 s
-of its physics). Worlds that nobody could follow at their pace, or that take thousands of
+grid world two and a half steps a second per cell (the nearest speed of the ladder), so that its
+first (wandering) episodes take a few seconds whatever its size (benchmarks/first_episodes.py),
+and CartPole at its own pace, 50 steps a second (one step is 0.02 s of its physics). Worlds that nobody could follow at their pace, or that take thousands of
 episodes (Blackjack, Mountain Car), start flat out.
 """
 
@@ -14,7 +14,7 @@ import math
 from typing import Any
 
 SPEEDS: tuple[float | None, ...] = (2, 5, 12, 30, 50, 100, 300, 1000, 10_000, None)  # steps/s; None: flat out
-STEPS_PER_CELL = 2.0  # a grid world's pace, per cell: its first episodes last a few seconds
+STEPS_PER_CELL = 2.5  # a grid world's pace, per cell: its first episodes last a few seconds
 WATCHABLE = 1000  # faster than this nobody follows the agent: flat out instead
 CARTPOLE_PACE = 50  # steps/s: CartPole's own time step is 0.02 s
 
