@@ -3,8 +3,8 @@ cost-to-go −max_a q̂ over position × velocity, Figure 10.1 live), the 1000-s
 over the states against the true values) and the short corridor (π(right) on the exact value curve).
 
 Every drawing is a fixed number of cells: the cost-to-go comes from the agent at a fixed size
-(``AgentView.surface``), curves are sampled at the drawn width (at most MAX_WIDTH), so a frame
-costs the same however long or fast the agent trains.
+(``AgentView.surface``), curves are sampled at the drawn width (at most MAX_WIDTH; Mountain Car's
+hill spans its panel), so a frame costs the same however long or fast the agent trains.
 """
 
 from __future__ import annotations
@@ -47,6 +47,11 @@ def _text(canvas: Braille) -> Text:
     return text
 
 
+def hill_rows(width: int) -> int:
+    """The hill's height for its width: as flat as at 60 columns (4 rows), at most 10 rows."""
+    return min(max(HILL_ROWS, round(width * HILL_ROWS / MAX_WIDTH)), 2 * HILL_ROWS + 2)
+
+
 class _FixedView(Widget):
     # Each class states its own: a DEFAULT_CSS is scoped to the class that defines it.
     def _width(self) -> int:
@@ -75,19 +80,20 @@ class MountainCarView(_FixedView):
     def render(self) -> Text:
         if self._state is None:
             return Text("no observation yet", style="dim")
-        text = self._hill(self._width())
+        text = self._hill(max(20, self.size.width or MAX_WIDTH))  # the hill spans the panel
         if self._surface is not None and self._bounds is not None:
             text.append_text(self._heat_map())
         return text
 
     def _hill(self, width: int) -> Text:
         """The track in braille (gymnasium's height 0.45 sin(3x) + 0.55), the flag, the car on it."""
-        canvas = Braille(width, HILL_ROWS)
+        rows = hill_rows(width)
+        canvas = Braille(width, rows)
         lo, hi = -1.2, 0.6
 
         def dot(x: float) -> tuple[int, int]:
             height = 0.45 * math.sin(3 * x) + 0.55  # 0.1 … 1.0
-            return round((x - lo) / (hi - lo) * (2 * width - 1)), round((1.0 - height) / 0.9 * (4 * HILL_ROWS - 1))
+            return round((x - lo) / (hi - lo) * (2 * width - 1)), round((1.0 - height) / 0.9 * (4 * rows - 1))
 
         for i in range(2 * width):
             canvas.dot(*dot(lo + (hi - lo) * i / (2 * width - 1)), "dim")
@@ -97,7 +103,7 @@ class MountainCarView(_FixedView):
             dx, dy = dot(at)
             marks[(max(dy // 4 - 1, 0), min(dx // 2, width - 1))] = (char, style)  # on the track, a row above it
         text = Text(no_wrap=True, overflow="crop")
-        for r in range(HILL_ROWS):
+        for r in range(rows):
             for c in range(width):
                 if (r, c) in marks:
                     text.append(*marks[(r, c)])
