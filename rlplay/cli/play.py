@@ -19,8 +19,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp
+    from rlplay.tui.pace import starting_speed
 
-    app = RlplayApp(session)
+    app = RlplayApp(session, speed=starting_speed(args, session.scene))
     app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
     app.run()
     return 0
