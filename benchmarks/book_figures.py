@@ -27,6 +27,7 @@ MODULES = (
     "book.ch07_n_step",
     "book.ch08_dyna",
     "book.ch09_random_walk",
+    "book.ch09_n_step",
     "book.ch10_mountain_car",
     "book.ch12_traces",
     "book.ch13_short_corridor",

@@ -12,6 +12,7 @@ import pytest
 import tiles3_oracle
 
 from rlplay.core.approx.bases import feature_table
+from rlplay.core.agents.base import Transition
 from rlplay.core.approx.tiles import IHT, TileCoder, tiles
 from rlplay.core.envs import random_walk_1000 as rw
 from rlplay.core.envs import short_corridor as sc
@@ -135,6 +136,24 @@ def test_random_walk_prediction_agents_approach_their_references():
         start = rw.rms_error(np.zeros(rw.N_STATES))
         assert rw.rms_error(session.agent.view(0).values) < 0.7 * start  # the edge groups are seldom visited: slow
         assert np.corrcoef(session.agent.w, reference)[0, 1] > 0.9
+
+
+def test_n_step_semi_gradient_td_is_td0_at_n_1_and_sums_n_rewards_before_bootstrapping():
+    scene, seed = load_scene("random-walk-1000"), random.randrange(10_000)
+    one = Session(scene, algo="n-step-semi-gradient-td", params={"alpha": 1e-2, "n": 1}, seed=seed)
+    td0 = Session(scene, algo="semi-gradient-td", params={"alpha": 1e-2}, seed=seed)
+    one.run(episodes=20, publish_hz=0)
+    td0.run(episodes=20, publish_hz=0)
+    assert one.agent.w.tolist() == td0.agent.w.tolist() and np.any(one.agent.w != 0)
+    agent = Session(scene, algo="n-step-semi-gradient-td", params={"alpha": 0.5, "n": 2, "groups": 10}, seed=1).agent
+    agent.w[:] = np.arange(10) / 10  # v̂ = 0.0, 0.1, … by group of 100 states
+    steps = [(150, 0.0, 650, False), (650, 0.0, 950, False), (950, 1.0, 999, True)]
+    updates = [agent.learn(Transition(s, 0, r, s2, done, False)) for s, r, s2, done in steps]
+    assert updates[0].kind == "stored"
+    assert updates[1].td_target == pytest.approx(0.0 + 0.0 + 0.9)  # R1 + R2 + v̂(S2): group 9
+    assert agent.w[1] == pytest.approx(0.1 + 0.5 * (0.9 - 0.1))
+    assert updates[2].td_target == pytest.approx(1.0)  # the episode ended: the rest are real returns
+    assert agent.w[6] == pytest.approx(0.6 + 0.5 * (1.0 - 0.6)) and agent.w[9] == pytest.approx(0.9 + 0.5 * 0.1)
 
 
 def test_reinforce_moves_the_corridor_policy_toward_the_optimum():

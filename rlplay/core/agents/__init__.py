@@ -33,6 +33,7 @@ ALGORITHMS: dict[str, str] = {
     "n-step-semi-gradient-sarsa": "rlplay.core.agents.nstep_semi_gradient_sarsa:NStepSemiGradientSarsa",
     "gradient-mc": "rlplay.core.agents.gradient_mc:GradientMonteCarlo",
     "semi-gradient-td": "rlplay.core.agents.semi_gradient_td:SemiGradientTD",
+    "n-step-semi-gradient-td": "rlplay.core.agents.nstep_semi_gradient_td:NStepSemiGradientTD",
     "reinforce-linear": "rlplay.core.agents.linear_reinforce:LinearReinforce",
     "epsilon-greedy": "rlplay.core.agents.epsilon_greedy:EpsilonGreedy",
     "ucb": "rlplay.core.agents.ucb:UCB",
