@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
 from tui_support import make_app, sync, wait_for
 
 from rlplay.tui.widgets.book_views import BanditView, StateValuesView
+from rlplay.tui.widgets.returns_slot import ReturnsSlot
 
 SIZE = (120, 40)
 
@@ -37,3 +40,20 @@ async def test_gambler_view_keeps_the_first_sweeps_and_draws_ties():
         await pilot.pause(0.2)
         text = str(app.screen.query_one(StateValuesView).render())
         assert "sweeps 1, 2, 3 dim" in text and "every tie" in text
+
+
+@sync
+async def test_prediction_plots_its_rms_error_against_the_exact_values_not_its_returns():
+    app = make_app("random-walk")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: app.session.snapshot.episodes > 30, timeout=30)
+        await pilot.press("space")
+        await app.settle()
+        await pilot.pause(0.6)
+        slot, snap = app.screen.query_one(ReturnsSlot), app.session.snapshot
+        assert slot.border_title == "RMS error against the exact values"
+        episodes, errors = slot.plot._key[0]
+        before = np.sqrt(np.mean((app.session.agent.config.v_init - np.array(snap.view.stats["exact"])[1:-1]) ** 2))
+        assert episodes[0] == 0 and errors[0] == pytest.approx(before)  # the first point: before any episode
+        assert errors[-1] == pytest.approx(snap.view.stats["rms_error"]) and errors != snap.history[1]

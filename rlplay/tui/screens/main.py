@@ -31,6 +31,7 @@ from rlplay.tui.keys import CommandScreen
 from rlplay.tui.screens.main_keys import MAIN_KEYS
 from rlplay.tui.widgets.agent_panel import AgentPanel
 from rlplay.tui.widgets.challenge_panel import ChallengePanel
+from rlplay.tui.widgets.error_line import ErrorLine
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.world_views import gym_view
 from rlplay.tui.widgets.inspector import StepInspector
@@ -60,6 +61,7 @@ class MainScreen(CommandScreen):
         self._optimum_asked: float | None = None  # the γ an optimum was last asked for
         self._was_running = False
         self._last_plot = 0.0
+        self._error_line = ErrorLine()  # prediction agents plot their RMS error, not their returns
         self.redraws: deque[float] = deque(maxlen=10_000)  # redraw times, for the benchmark
         self.last_action_at = 0.0  # when a key's action last ran, for the benchmark
         self._listed = False  # whether the algorithm chooser has been given every algorithm
@@ -94,6 +96,7 @@ class MainScreen(CommandScreen):
                         yield grid
                     else:
                         yield gym_view(scene, env)
+                self._error_line = ErrorLine(getattr(scene.env, "id", ""))
                 yield ReturnsSlot(dict(solved=scene.solved), id="plot")
             with Vertical(id="right"):
                 cls = agents.agent_class(session.algo)
@@ -199,9 +202,11 @@ class MainScreen(CommandScreen):
         draw_path(self, snap, running)
         now = time.monotonic()
         slot = self.query_one(ReturnsSlot)
-        slot.optimum = snap.optimum.best_return if snap.optimum is not None else None
+        errors = self._error_line.points(snap)
+        slot.optimum = snap.optimum.best_return if snap.optimum is not None and errors is None else None
+        slot.title = self._error_line.title if errors is not None else None
         if not running or now - self._last_plot >= PLOT_PERIOD:
-            if slot.show(snap.history, snap.markers, snap.evaluations, human=snap.human_returns):
+            if slot.show(errors or snap.history, snap.markers, snap.evaluations, human=snap.human_returns):
                 self._last_plot = now
 
     def _follow_optimum(self, snap: "Snapshot") -> None:

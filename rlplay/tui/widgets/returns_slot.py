@@ -28,6 +28,7 @@ class ReturnsSlot(Widget):
         self.border_title = "Returns"
         self._last: tuple[tuple, dict] | None = None
         self.optimum: float | None = None  # the world's best expected return, drawn as a reference line
+        self.title: str | None = None  # what the line is, where it is not the returns (a prediction's error)
 
     def render(self) -> Text:
         return Text(EMPTY if self.plot is None else "")
@@ -46,7 +47,7 @@ class ReturnsSlot(Widget):
         self._last = ((history, *args), kwargs)
         self.plot.optimum = self.optimum
         drawn = self.plot.show(history, *args, **kwargs)
-        self.border_title, self.border_subtitle = self.plot.border_title, self.plot.border_subtitle
+        self.border_title, self.border_subtitle = self.title or self.plot.border_title, self.plot.border_subtitle
         return drawn
 
     def _redraw(self) -> None:
