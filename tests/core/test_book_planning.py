@@ -9,7 +9,7 @@ import pytest
 
 from rlplay.core import agents
 from rlplay.core.agents import Transition, World
-from rlplay.core.envs.car_rental import SIZE, day, poisson
+from rlplay.core.envs.car_rental import MAX_MOVE, SIZE, day, poisson
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import load_scene
 
@@ -26,6 +26,43 @@ def test_car_rental_day_is_a_distribution_with_the_poisson_mean_rented():
             assert sum(p for p, *_ in env.P[s][a]) == pytest.approx(1.0)
     # Moving 5 from (0, 0) moves nothing and costs nothing: it is the same as moving none.
     assert env.P[0][10] == env.P[0][5]
+
+
+def test_car_rental_model_made_at_once_equals_its_definition_state_by_state():
+    env = gym.make("rlplay/CarRental-v0").unwrapped
+    (prob1, rented1), (prob2, rented2) = day(3.0, 3.0), day(4.0, 2.0)
+    for s, a in ((0, 0), (0, 10), (21 * 7 + 15, 3), (220, 5), (SIZE * SIZE - 1, 8), (21 * 20, 0)):
+        n1, n2 = divmod(s, SIZE)
+        move = max(-n2, min(a - MAX_MOVE, n1))
+        c1, c2 = min(n1 - move, 20), min(n2 + move, 20)
+        p = np.outer(prob1[c1], prob2[c2])
+        r = 10.0 * (rented1[c1][:, None] + rented2[c2][None, :]) - 2.0 * abs(move)
+        e1, e2 = np.nonzero(p > 0)
+        assert env.P[s][a] == list(zip(p[e1, e2].tolist(), (e1 * SIZE + e2).tolist(), r[e1, e2].tolist(), [False] * len(e1)))
+
+
+class ArraysModel(dict):
+    """A model that also hands its outcomes over as arrays (the planners' fast, dense path)."""
+
+    def outcome_arrays(self):
+        rows = [(s * len(self[0]) + a, p, s2, r) for s in self for a in self[s] for p, s2, r, _ in self[s][a]]
+        return tuple(np.array(column) for column in zip(*rows)) + (np.zeros(len(rows)),)
+
+
+def test_planning_over_the_dense_model_follows_the_sparse_one():
+    rng = np.random.default_rng(4)
+    n_s, n_a = 12, 3
+    model = {s: {a: [(float(p), s2, float(rng.normal()), False) for s2, p in enumerate(rng.dirichlet(np.ones(n_s)))]
+                 for a in range(n_a)} for s in range(n_s)}
+    planners = []
+    for m in (model, ArraysModel(model)):
+        world = World(gym.spaces.Discrete(n_s), gym.spaces.Discrete(n_a), ("a", "b", "c"), model=m)
+        planners.append(agents.agent_class("value-iteration")(world, agents.make_config("value-iteration", {"gamma": 0.9}), seed=0))
+    assert planners[0]._dense is None and planners[1]._dense is not None
+    for _ in range(30):
+        deltas = [agent.sweep() for agent in planners]
+        assert deltas[0] == pytest.approx(deltas[1], rel=1e-9, abs=1e-12)
+    assert np.allclose(planners[0].q, planners[1].q, rtol=1e-12, atol=1e-12) and np.ptp(planners[0].v) > 0
 
 
 def test_max_bias_model_and_legal_actions():

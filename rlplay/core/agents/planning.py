@@ -57,12 +57,24 @@ class Planner(Agent):
             raise ValueError(f"{self.algo} needs the world's transition model")
         n_s, n_a = world.n_states, world.n_actions
         # The model as parallel arrays, one entry per outcome, grouped by state: index _sa = s·|A| + a.
-        rows = [(s, a, p, s2, r, float(done)) for s in range(n_s) for a in range(n_a) for p, s2, r, done in world.model[s][a]]
-        self._sa = np.array([s * n_a + a for s, a, *_ in rows], dtype=np.int64)
-        self._p = np.array([row[2] for row in rows])
-        self._s2 = np.array([row[3] for row in rows], dtype=np.int64)
-        self._r = np.array([row[4] for row in rows])
-        self._live = 1.0 - np.array([row[5] for row in rows])
+        arrays = getattr(world.model, "outcome_arrays", None)  # a big model hands them over (car rental: 2M outcomes)
+        if arrays is not None:
+            self._sa, self._p, self._s2, self._r, done = arrays()
+        else:
+            rows = [(s, a, p, s2, r, float(done)) for s in range(n_s) for a in range(n_a) for p, s2, r, done in world.model[s][a]]
+            self._sa = np.array([s * n_a + a for s, a, *_ in rows], dtype=np.int64)
+            self._p = np.array([row[2] for row in rows])
+            self._s2 = np.array([row[3] for row in rows], dtype=np.int64)
+            self._r = np.array([row[4] for row in rows])
+            done = np.array([row[5] for row in rows])
+        self._live = 1.0 - done
+        # A model that hands its arrays over is big and dense (car rental: 441 next states per (s, a)):
+        # q = r̄ + γ P v as one matrix product, ~50× faster than the sum outcome by outcome (rounding aside).
+        self._dense = None
+        if arrays is not None and not done.any():
+            self._dense = np.zeros((n_s * n_a, n_s))
+            self._dense[self._sa, self._s2] = self._p  # one outcome per (s, a, s'): the model merges them
+            self._expected = np.bincount(self._sa, weights=self._p * self._r, minlength=n_s * n_a)
         self._state_start = np.searchsorted(self._sa, np.arange(n_s + 1) * n_a)  # state s's outcomes: [start[s], start[s + 1])
         self.v = np.zeros(n_s)
         self.q = np.zeros((n_s, n_a))
@@ -85,6 +97,9 @@ class Planner(Agent):
         n_a = self.world.n_actions
         hi = self.world.n_states if hi is None else hi
         a, b = self._state_start[lo], self._state_start[hi]
+        if self._dense is not None:
+            rows = slice(lo * n_a, hi * n_a)
+            return (self._expected[rows] + self.config.gamma * (self._dense[rows] @ v)).reshape(hi - lo, n_a)
         contrib = self._p[a:b] * (self._r[a:b] + self.config.gamma * v[self._s2[a:b]] * self._live[a:b])
         q = np.bincount(self._sa[a:b] - lo * n_a, weights=contrib, minlength=(hi - lo) * n_a)
         return q.reshape(hi - lo, n_a)

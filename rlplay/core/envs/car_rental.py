@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -23,7 +24,7 @@ import numpy as np
 from gymnasium import spaces
 
 MAX_CARS, MAX_MOVE, RENT, MOVE_COST = 20, 5, 10.0, 2.0
-SIZE = MAX_CARS + 1
+SIZE, N_ACTIONS = MAX_CARS + 1, 2 * MAX_MOVE + 1
 
 
 def poisson(lam: float, n: int) -> np.ndarray:
@@ -48,22 +49,48 @@ def day(requests: float, returns: float) -> tuple[np.ndarray, np.ndarray]:
     return prob, rented
 
 
+class Outcomes(Mapping):
+    """``P[s][a] = [(p, s', r, terminated), ...]`` over arrays of every outcome: a state's lists are
+    made when first asked for, and the planners take the arrays whole (``outcome_arrays``)."""
+
+    def __init__(self, sa: np.ndarray, p: np.ndarray, s2: np.ndarray, r: np.ndarray) -> None:
+        self.arrays = (sa, p, s2, r, np.zeros(len(p)))
+        self.start = np.searchsorted(sa, np.arange(SIZE * SIZE * N_ACTIONS + 1))  # (s, a)'s outcomes: [start[k], start[k + 1])
+        self._states: dict[int, dict[int, list]] = {}
+
+    def outcome_arrays(self) -> tuple[np.ndarray, ...]:
+        """(s·|A| + a, p, s', r, terminated) per outcome, by state, action, then next state."""
+        return self.arrays
+
+    def __len__(self) -> int:
+        return SIZE * SIZE
+
+    def __iter__(self):
+        return iter(range(SIZE * SIZE))
+
+    def __getitem__(self, s: int) -> dict[int, list]:
+        if s not in self._states:
+            if not 0 <= s < SIZE * SIZE:
+                raise KeyError(s)
+            _, p, s2, r, _ = self.arrays
+            spans = [(self.start[s * N_ACTIONS + a], self.start[s * N_ACTIONS + a + 1]) for a in range(N_ACTIONS)]
+            self._states[s] = {a: list(zip(p[i:j].tolist(), s2[i:j].tolist(), r[i:j].tolist(), [False] * (j - i)))
+                               for a, (i, j) in enumerate(spans)}
+        return self._states[s]
+
+
 @functools.lru_cache(maxsize=2)
-def model(requests: tuple[float, float], returns: tuple[float, float]) -> dict:
-    first, second = day(requests[0], returns[0]), day(requests[1], returns[1])
-    P: dict[int, dict[int, list]] = {}
-    for n1 in range(SIZE):
-        for n2 in range(SIZE):
-            s = n1 * SIZE + n2
-            P[s] = {}
-            for a in range(2 * MAX_MOVE + 1):
-                move = max(-n2, min(a - MAX_MOVE, n1))
-                c1, c2 = min(n1 - move, MAX_CARS), min(n2 + move, MAX_CARS)
-                p = np.outer(first[0][c1], second[0][c2])
-                r = RENT * (first[1][c1][:, None] + second[1][c2][None, :]) - MOVE_COST * abs(move)
-                e1, e2 = np.nonzero(p > 0)
-                P[s][a] = list(zip(p[e1, e2].tolist(), (e1 * SIZE + e2).tolist(), r[e1, e2].tolist(), [False] * len(e1)))
-    return P
+def model(requests: tuple[float, float], returns: tuple[float, float]) -> Outcomes:
+    """Every (state, action) at once: the two places' days are independent, so p is an outer product."""
+    (prob1, rented1), (prob2, rented2) = day(requests[0], returns[0]), day(requests[1], returns[1])
+    n1, n2 = np.divmod(np.arange(SIZE * SIZE), SIZE)
+    move = np.maximum(-n2[:, None], np.minimum(np.arange(N_ACTIONS)[None, :] - MAX_MOVE, n1[:, None]))  # [s, a]
+    c1, c2 = np.minimum(n1[:, None] - move, MAX_CARS), np.minimum(n2[:, None] + move, MAX_CARS)
+    p = prob1[c1][:, :, :, None] * prob2[c2][:, :, None, :]  # [s, a, cars at night at the first, at the second]
+    r = RENT * (rented1[c1][:, :, :, None] + rented2[c2][:, :, None, :]) - MOVE_COST * np.abs(move)[:, :, None, None]
+    p, r = p.reshape(SIZE * SIZE * N_ACTIONS, SIZE * SIZE), r.reshape(SIZE * SIZE * N_ACTIONS, SIZE * SIZE)
+    sa, s2 = np.nonzero(p > 0)
+    return Outcomes(sa, p[sa, s2], s2, r[sa, s2])
 
 
 class CarRental(gym.Env):
@@ -79,7 +106,7 @@ class CarRental(gym.Env):
         self.initial_policy = np.full(SIZE * SIZE, MAX_MOVE)  # π0: move nothing
 
     @property
-    def P(self) -> dict:
+    def P(self) -> Outcomes:
         return model(self.requests, self.returns)  # built once per process, on first use
 
     @property
