@@ -67,6 +67,23 @@ def test_solved_and_stop_on_solved():
     assert stopped["evaluations"] == stopped["steps"] // 500
 
 
+def test_stop_at_stops_at_its_own_level_not_at_solved(tmp_path):
+    spec = dict(algo="q-learning", seed=3, episodes=2000, eval_episodes=5)
+    full = run_training(RunSpec.from_scene("cliff", eval_every=500, **spec))
+    summaries = {}
+    for level in (-17.0, -12.0):  # the cliff's solved level, and one above its optimum (-13): never reached
+        text = load_scene("cliff").text.replace("[train]", f"[train]\neval_every = 500\nstop_on_solved = true\nstop_at = {level}")
+        path = tmp_path / f"cliff{level}.toml"
+        path.write_text(text)
+        assert eval_plan(parse_scene(text, str(path), "c")).stop_at == level
+        summaries[level] = run_training(RunSpec.from_scene(str(path), **spec))
+    assert summaries[-17.0]["steps"] == full["solved_at_steps"] < full["steps"]  # as stop_on_solved alone
+    assert summaries[-12.0]["steps"] == full["steps"]  # never reached: the whole budget
+    assert summaries[-12.0]["solved_at_steps"] == full["solved_at_steps"]  # solved still means the scene's level
+    with pytest.raises(SceneError, match="train.stop_at.*stop_on_solved"):
+        parse_scene(load_scene("cliff").text.replace("[train]", "[train]\nstop_at = -13.0"), "x.toml", "x")
+
+
 def _wrecking(budget: int, session: Session):
     """An on_episode hook that wrecks the Q-table as the last episode ends: a worse final state."""
     def hook(record):

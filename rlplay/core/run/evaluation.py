@@ -40,13 +40,15 @@ class EvalPlan:
     episodes: int = 10  # greedy episodes per evaluation
     solved: float | None = None  # a mean at or above this is "solved"
     stop_on_solved: bool = False
+    stop_at: float | None = None  # the level that stops training, where not ``solved`` (a margin above it)
     keep_best: bool = False
 
 
 def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
     """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
     plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
-            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
+            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "stop_at": scene.stop_at,
+            "keep_best": scene.keep_best}
     plan.update({k: v for k, v in changes.items() if v is not None})
     return EvalPlan(**plan)
 
@@ -85,6 +87,7 @@ class Evaluations:
         # The evaluation best_state is from: the best, unless keep_best was off when a better one ran.
         self.kept: EvalRecord | None = None
         self.solved_at_steps: int | None = None
+        self.stop_level_reached = False  # an evaluation reached the plan's stop_at
         self.next_at: int | None = None
         self.schedule(0)
 
@@ -112,6 +115,8 @@ class Evaluations:
         self.records.append(record)
         if record.solved and self.solved_at_steps is None:
             self.solved_at_steps = steps
+        if plan.stop_at is not None and mean >= plan.stop_at:
+            self.stop_level_reached = True
         if self.best is None or mean > self.best.mean:
             self.best = record
         # Against the kept one, not the best: keep_best turned on after a best that cannot be beaten
@@ -125,6 +130,8 @@ class Evaluations:
 
     @property
     def stop_now(self) -> bool:
+        if self.plan.stop_at is not None:
+            return self.plan.stop_on_solved and self.stop_level_reached
         return self.plan.stop_on_solved and self.solved_at_steps is not None
 
     def points(self) -> tuple[tuple[int, ...], tuple[float, ...]]:

@@ -101,6 +101,7 @@ class Scene:
     eval_every: int | None = None  # env steps between greedy evaluations while training
     checkpoint_episodes: int | None = None  # episodes per such evaluation (default: eval_episodes)
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
+    stop_at: float | None = None  # ... or this level instead, a margin above `solved` (None: `solved`)
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
     evaluation: str = "greedy"  # how evaluation acts: "greedy", or "sampled" from the policy (a stochastic optimum)
     challenge: Any = None  # a world.challenge.Challenge: targets to meet (None: no challenge)
@@ -195,7 +196,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     agent_table.pop("algo")
     train = r.get(data, "train", dict, default={})
     r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved", "eval_every", "checkpoint_episodes",
-                             "stop_on_solved", "keep_best", "evaluation"))
+                             "stop_on_solved", "stop_at", "keep_best", "evaluation"))
     scene = Scene(
         name=name, title=title, description=description, source=source, text=text, env=env,
         algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
@@ -206,6 +207,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         eval_every=r.get(train, "eval_every", int, prefix="train.", default=None, low=1),
         checkpoint_episodes=r.get(train, "checkpoint_episodes", int, prefix="train.", default=None, low=1),
         stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
+        stop_at=r.get(train, "stop_at", float, prefix="train.", default=None),
         keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
         evaluation=r.get(train, "evaluation", str, prefix="train.", default="greedy", choices=EVALUATIONS),
     )
@@ -213,6 +215,8 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         r.fail("max_steps", "missing; a continuing world (env.continuing) ends its episodes only there")
     if scene.stop_on_solved and scene.solved is None:
         r.fail("train.stop_on_solved", "needs train.solved, the level an evaluation must reach")
+    if scene.stop_at is not None and not scene.stop_on_solved:
+        r.fail("train.stop_at", "needs train.stop_on_solved = true (it is the level that stops training)")
     if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
