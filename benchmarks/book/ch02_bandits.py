@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import random
 import subprocess
 import sys
 import tempfile
@@ -30,6 +31,7 @@ def options(parser) -> None:
     parser.add_argument("--bandit-runs", type=int, default=2000, help="runs per configuration (the book: 2,000)")
     parser.add_argument("--bandit-study-runs", type=int, default=200, help="runs per point of Figure 2.6")
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--first-seed", type=int, default=None, help="the runs' seeds count up from here (default: drawn at random)")
 
 
 # --- rlplay: through `rlplay sweep` ----------------------------------------------------------------
@@ -44,10 +46,12 @@ def scene_file(folder: str, mean: float) -> str:
 
 
 def rlplay_curves(algo: str, settings: dict[str, str], runs: int, mean: float, args) -> dict[str, np.ndarray]:
-    """Mean reward and % optimal per pull over ``runs`` seeds, read from the sweep's metrics files."""
+    """Mean reward and % optimal per pull over ``runs`` seeds (from ``args.first_seed`` on), read
+    from the sweep's metrics files; "runs": each run's mean reward over its pulls."""
     with tempfile.TemporaryDirectory(prefix="rlplay-bandit-") as folder:
         out = os.path.join(folder, "out")
-        cmd = [sys.executable, "-m", "rlplay", "sweep", scene_file(folder, mean), "--algo", algo, "--seeds", f"0-{runs - 1}",
+        first = args.first_seed
+        cmd = [sys.executable, "-m", "rlplay", "sweep", scene_file(folder, mean), "--algo", algo, "--seeds", f"{first}-{first + runs - 1}",
                "--episodes", str(STEPS), "--out", out, "--quiet", "--json"]
         cmd += [x for name, value in settings.items() for x in ("--set", f"{name}={value}")]
         if args.workers:
@@ -55,14 +59,14 @@ def rlplay_curves(algo: str, settings: dict[str, str], runs: int, mean: float, a
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0:
             raise SystemExit(f"rlplay sweep failed: {done.stderr.strip()[-500:]}")
-        rewards, optimal = np.zeros(STEPS), np.zeros(STEPS)
-        n = 0
+        rewards, optimal, per_run = np.zeros(STEPS), np.zeros(STEPS), []
         for name in os.listdir(os.path.join(out, "metrics")):
             lines = [json.loads(line) for line in Path(out, "metrics", name).read_text().splitlines()]
             rewards += [row["return"] for row in lines]
             optimal += [row["optimal"] for row in lines]
-            n += 1
-    return {"reward": rewards / n, "optimal": 100 * optimal / n}
+            per_run.append(np.mean([row["return"] for row in lines]))
+        n = len(per_run)
+    return {"reward": rewards / n, "optimal": 100 * optimal / n, "runs": np.array(per_run)}
 
 
 # --- the reference: the testbed in numpy, every run at once -------------------------------------------
@@ -73,7 +77,7 @@ def reference_curves(method: str, params: dict, runs: int, mean: float, rng: np.
     n = np.zeros((runs, K))
     h, baseline = np.zeros((runs, K)), np.zeros(runs)
     rows = np.arange(runs)
-    rewards, optimal = np.zeros(STEPS), np.zeros(STEPS)
+    rewards, optimal, per_run = np.zeros(STEPS), np.zeros(STEPS), np.zeros(runs)
     for t in range(STEPS):
         if method == "gradient":
             pi = np.exp(h - h.max(axis=1, keepdims=True))
@@ -97,7 +101,8 @@ def reference_curves(method: str, params: dict, runs: int, mean: float, rng: np.
             step = params["alpha"] if params.get("alpha") else 1.0 / n[rows, a]
             q[rows, a] += step * (r - q[rows, a])
         rewards[t], optimal[t] = r.mean(), 100 * (a == best).mean()
-    return {"reward": rewards, "optimal": optimal}
+        per_run += r / STEPS
+    return {"reward": rewards, "optimal": optimal, "runs": per_run}
 
 
 def window(curve: np.ndarray, first: int, last: int) -> float:
@@ -111,9 +116,17 @@ def show(name: str, ours: dict, ref: dict, book: str) -> None:
         print(f"    {unit} rlplay|reference at pulls 1, 2-10, 91-100, 491-500, 991-1000: {cells}")
 
 
+def draw_first_seed(args) -> None:
+    """The runs' seeds: a block of consecutive ones from a start drawn at random (printed)."""
+    if args.first_seed is None:
+        args.first_seed = random.SystemRandom().randrange(1_000_000)
+
+
 def compare(title: str, lines: list[tuple[str, str, dict, str, dict, str]], args, mean: float = 0.0) -> None:
     runs = args.bandit_runs
-    print(f"{title}: {runs} runs × {STEPS} pulls each, rlplay (rlplay sweep, seeds 0-{runs - 1}) | reference (numpy, own draws)")
+    draw_first_seed(args)
+    print(f"{title}: {runs} runs × {STEPS} pulls each, rlplay (rlplay sweep, seeds {args.first_seed}-{args.first_seed + runs - 1})"
+          " | reference (numpy, own draws)")
     rng = np.random.default_rng()
     for name, algo, settings, method, params, book in lines:
         t0 = time.perf_counter()
@@ -162,7 +175,9 @@ STUDY = (  # Figure 2.6: each method over its parameter (powers of 2), the mean 
 
 def figure_2_6(seeds, args) -> None:
     runs = args.bandit_study_runs
-    print(f"Figure 2.6, parameter study: mean reward over the first {STEPS} pulls, {runs} runs a point, rlplay | reference"
+    draw_first_seed(args)
+    print(f"Figure 2.6, parameter study: mean reward over the first {STEPS} pulls, {runs} runs a point (seeds"
+          f" {args.first_seed}-{args.first_seed + runs - 1}), rlplay | reference, ± the larger standard error of the two"
           " (the book's figure, read by eye: every curve peaks near 1.4-1.5; UCB highest, ε-greedy lowest)")
     rng = np.random.default_rng()
     for name, algo, param, method, fixed, values in STUDY:
@@ -171,7 +186,8 @@ def figure_2_6(seeds, args) -> None:
             settings = {param: f"{value:g}", **{k: str(v).lower() if isinstance(v, bool) else f"{v:g}" for k, v in fixed.items()}}
             ours = rlplay_curves(algo, settings, runs, 0.0, argparse_like(args, runs))
             ref = reference_curves(method, {**fixed, param: value, **({"epsilon": fixed.get("epsilon", 0.0)} if method == "epsilon" and param != "epsilon" else {})}, runs, 0.0, rng)
-            cells.append(f"{value:g}: {ours['reward'].mean():.3f}|{ref['reward'].mean():.3f}")
+            spread = max(np.std(ours["runs"]), np.std(ref["runs"])) / np.sqrt(runs)
+            cells.append(f"{value:g}: {ours['reward'].mean():.3f}|{ref['reward'].mean():.3f}±{spread:.3f}")
         print(f"  {name:32} " + "  ".join(cells))
 
 
