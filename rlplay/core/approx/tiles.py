@@ -81,13 +81,15 @@ class TileCoder:
 
     def active(self, obs: Sequence[float], actions: Sequence[int], readonly: bool = False) -> list[list[int | None]]:
         """For each action, the indices of its active tiles at ``obs`` (one tiling pass for all)."""
-        cells = tile_coords(self.tilings, self.scaled(obs))
+        # The inner loop of every tile-coded agent: tuples joined (not lists made and turned into tuples).
+        cells = [tuple(c) for c in tile_coords(self.tilings, self.scaled(obs))]
         iht = self.iht
         get, index = iht.dictionary.get, iht.index
         out = []
         for a in actions:
-            keys = [tuple(c + [a]) for c in cells]
-            found = [get(k) for k in keys]
+            tail = (a,)
+            keys = [c + tail for c in cells]
+            found = [*map(get, keys)]
             if None in found and not readonly:
                 found = [index(k) for k in keys]
             out.append(found)
