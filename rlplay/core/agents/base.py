@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Mapping, NamedTuple, Sequence
+from typing import Any, ClassVar, Mapping, NamedTuple, Reversible, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -34,6 +34,14 @@ class Transition(NamedTuple):
     next_obs: Any
     terminated: bool  # the episode really ended: do not bootstrap from next_obs
     truncated: bool  # cut by a time limit: next_obs still has a value
+
+
+def n_step_return(queue: Reversible[tuple[Any, float]], gamma: float, tail: float) -> float:
+    """Σ γ^k R_k over the queue's (what, reward) pairs, oldest first, then γ^len · tail: the n-step methods' G."""
+    g = tail
+    for _, reward in reversed(queue):
+        g = reward + gamma * g
+    return g
 
 
 class Update(NamedTuple):

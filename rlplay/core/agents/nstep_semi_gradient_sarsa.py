@@ -14,7 +14,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
-from rlplay.core.agents.base import Transition, Update, World
+from rlplay.core.agents.base import Transition, Update, World, n_step_return
 from rlplay.core.agents.linear import TileCodedAgent, TileConfig
 from rlplay.core.params import hp
 
@@ -43,13 +43,6 @@ class NStepSemiGradientSarsa(TileCodedAgent):
             return pending[1]
         return self.epsilon_greedy(obs)
 
-    def _return(self, tail: float) -> float:
-        """Σ γ^k R over the queue, then γ^len · tail."""
-        g, gamma = tail, self.config.gamma
-        for _, reward in reversed(self.queue):
-            g = reward + gamma * g
-        return g
-
     def learn(self, t: Transition) -> Update:
         self.queue.append((self.features(t.obs)[t.action], t.reward))
         if t.terminated or t.truncated:
@@ -59,7 +52,7 @@ class NStepSemiGradientSarsa(TileCodedAgent):
                 tail = self.q_values(self.features(t.next_obs))[next_action]
             update = None
             while self.queue:  # the rest of the episode, oldest first
-                update = self.update(self.queue[0][0], self._return(tail), next_action)
+                update = self.update(self.queue[0][0], n_step_return(self.queue, self.config.gamma, tail), next_action)
                 self.queue.popleft()
             return update
         next_action = self.epsilon_greedy(t.next_obs)
@@ -67,7 +60,7 @@ class NStepSemiGradientSarsa(TileCodedAgent):
         if len(self.queue) < self.config.n:
             return Update("stored", next_action=next_action, note=f"{len(self.queue)} of {self.config.n} rewards gathered")
         tail = self.q_values(self.features(t.next_obs))[next_action]
-        update = self.update(self.queue[0][0], self._return(tail), next_action)
+        update = self.update(self.queue[0][0], n_step_return(self.queue, self.config.gamma, tail), next_action)
         self.queue.popleft()
         return update
 

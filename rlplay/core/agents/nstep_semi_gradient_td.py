@@ -14,7 +14,7 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
-from rlplay.core.agents.base import Transition, Update, World
+from rlplay.core.agents.base import Transition, Update, World, n_step_return
 from rlplay.core.agents.linear_prediction import LinearPrediction, PredictionConfig
 from rlplay.core.params import hp
 
@@ -36,16 +36,9 @@ class NStepSemiGradientTD(LinearPrediction):
         super().__init__(world, config, seed)
         self.queue: deque[tuple[int, float]] = deque()  # (S_τ, R_{τ+1})
 
-    def _return(self, tail: float) -> float:
-        """Σ γ^k R over the queue, then γ^len · tail."""
-        g, gamma = tail, self.config.gamma
-        for _, reward in reversed(self.queue):
-            g = reward + gamma * g
-        return g
-
     def _update_oldest(self, tail: float) -> Update:
         s, _ = self.queue[0]
-        target = self._return(tail)
+        target = n_step_return(self.queue, self.config.gamma, tail)
         before = self.value(s)
         error = target - before
         self.w += self.config.alpha * error * self.x[s]
