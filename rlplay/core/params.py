@@ -27,6 +27,7 @@ class ParamSpec:
     live: bool = True  # False: fixed for a run (network sizes, buffer size, ...)
     optional: bool = False  # True: None is allowed
     bug: bool = False  # True: a known defect to switch on and watch (off by default; the panel warns)
+    recorded_only_on: bool = False  # True: a later setting, left out of a run's record while off (0 or false)
     search: tuple[float, float] | None = None  # `rlplay tune`'s default range for it; None: not searched unless asked
     log: bool = False  # searched on a log scale (learning rates, step sizes spanning decades)
 
@@ -149,10 +150,11 @@ def as_dict(config: Any) -> dict[str, Any]:
 
 
 def recorded(config: Any) -> dict[str, Any]:
-    """The settings a run's record states: all of them, less defects (``bug``) that are off, so a
-    record made before a defect could be switched on stays the same, byte for byte."""
+    """The settings a run's record states: all of them, less defects (``bug``) and later settings
+    (``recorded_only_on``) that are off, so a record made before they existed stays the same, byte for byte."""
     values = as_dict(config)
-    return {k: v for k, v in values.items() if not (specs(type(config))[k].bug and not v)}
+    spec = specs(type(config))
+    return {k: v for k, v in values.items() if not ((spec[k].bug or spec[k].recorded_only_on) and not v)}
 
 
 def active_bugs(config: Any) -> list[str]:

@@ -54,6 +54,13 @@ class DeepAgent(Agent):
         self.networks: dict[str, Any] = {}
         self.optimiser: Any = None
 
+    def restart(self, seed: int) -> None:
+        """Start over in place from fresh weights, optimiser and memory drawn from ``seed``, with the
+        current settings; the object stays the same, so whatever holds it (a UI, a session) goes on."""
+        record = self.record_internals
+        type(self).__init__(self, self.world, self.config, seed)
+        self.record_internals = record
+
     # --- hyperparameters -------------------------------------------------------------------
     def config_changed(self, name: str) -> None:
         if name == "lr":

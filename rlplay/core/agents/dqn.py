@@ -52,6 +52,8 @@ class DQNConfig(DeepConfig):
     double_dqn: bool = hp(False, "Double DQN: the Q-network picks a', the target network values it.")
     loss: str = hp("huber", "Loss on the TD error.", choices=("huber", "mse"))
     max_grad_norm: float = hp(10.0, "Clip the gradient's norm to this (0: no clipping).", low=0.0)
+    restart_after: int = hp(0, "Restart from fresh weights after this many evaluations without a new best, until solved (0: never).",
+                            low=0, recorded_only_on=True)
     bug_truncation_ends: bool = hp(False, "Tutorial bug: a time-limit cut counts as a real end, so the target drops V(s′).", bug=True)
     bug_target_every_100_episodes: bool = hp(False, "Tutorial bug: the target network syncs every 100 episodes, not every target_update steps.", bug=True)
     bug_epsilon_per_gradient_step: bool = hp(False, "Tutorial bug: ε decays once per gradient step (a linear fall counts gradient steps).", bug=True)

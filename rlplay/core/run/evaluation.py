@@ -17,7 +17,7 @@ from __future__ import annotations
 import copy
 from collections import deque
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 if TYPE_CHECKING:
     from rlplay.core.world.scenes import Scene
@@ -41,12 +41,14 @@ class EvalPlan:
     solved: float | None = None  # a mean at or above this is "solved"
     stop_on_solved: bool = False
     keep_best: bool = False
+    max_return: float | None = None  # the most one episode can return (None: every evaluation plays all its episodes)
 
 
 def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
     """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
     plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
-            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best}
+            "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "keep_best": scene.keep_best,
+            "max_return": scene.max_return}
     plan.update({k: v for k, v in changes.items() if v is not None})
     return EvalPlan(**plan)
 
@@ -85,6 +87,7 @@ class Evaluations:
         # The evaluation best_state is from: the best, unless keep_best was off when a better one ran.
         self.kept: EvalRecord | None = None
         self.solved_at_steps: int | None = None
+        self.restarts: list = []  # RestartRecord (rlplay.core.run.restarts), in order
         self.next_at: int | None = None
         self.schedule(0)
 
@@ -122,6 +125,21 @@ class Evaluations:
             self.kept = record
         self.schedule(steps)
         return record
+
+    @property
+    def decider(self) -> Callable[[list[float]], bool] | None:
+        """What tells an evaluation it may stop early (None: the plan has no max_return, it plays all)."""
+        return self.decided if self.plan.max_return is not None else None
+
+    def decided(self, returns: list[float]) -> bool:
+        """True once the rest of this evaluation's episodes cannot change what it decides: even if each
+        returned ``max_return``, it would neither reach the solved level (not reached before) nor beat
+        the kept best. Its mean is then that of the episodes played: never solved, never kept."""
+        plan = self.plan
+        ceiling = (sum(returns) + (plan.episodes - len(returns)) * plan.max_return) / plan.episodes
+        may_solve = plan.solved is not None and self.solved_at_steps is None and ceiling >= plan.solved
+        may_be_kept = plan.keep_best and (self.kept is None or ceiling > self.kept.mean)
+        return not (may_solve or may_be_kept)
 
     @property
     def stop_now(self) -> bool:

@@ -14,6 +14,7 @@ from rlplay.core.agents.base import Agent
 from rlplay.core.envs import step_limit
 
 EVAL_CAP = 1000  # step cap for evaluation episodes where the env has no limit of its own
+WAVE = 10  # episodes played together before an evaluation asks whether it is decided
 
 
 def play_greedy(agent: Agent, new_env: Callable[[], Any], seeds: list[int],
@@ -47,6 +48,23 @@ def play_greedy(agent: Agent, new_env: Callable[[], Any], seeds: list[int],
             returns.append(total)
     finally:
         env.close()
+    return returns
+
+
+def play_until_decided(agent: Agent, new_env: Callable[[], Any], seeds: list[int], stop: Callable[[], bool],
+                       sampled: bool, decided: Callable[[list[float]], bool] | None) -> list[float] | None:
+    """:func:`play_greedy`, in waves of :data:`WAVE` episodes, stopping after the first wave at which
+    ``decided(returns so far)``; with ``decided`` None, all of them at once (the same returns)."""
+    if decided is None:
+        return play_greedy(agent, new_env, seeds, stop, sampled)
+    returns: list[float] = []
+    for start in range(0, len(seeds), WAVE):
+        played = play_greedy(agent, new_env, seeds[start:start + WAVE], stop, sampled)
+        if played is None:
+            return None
+        returns += played
+        if decided(returns):
+            break
     return returns
 
 

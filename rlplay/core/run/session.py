@@ -25,8 +25,9 @@ from rlplay.core.optimum import Optimum, Report, Reporter, for_env
 from rlplay.core.params import recorded, specs, with_value
 from rlplay.core.run.agent_file import load_session, write_agent_file
 from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, Evaluations, episode_seed, eval_plan
-from rlplay.core.run.greedy import EVAL_CAP, play_greedy
+from rlplay.core.run.greedy import EVAL_CAP, play_greedy, play_until_decided
 from rlplay.core.run.metrics import EpisodeRecord, RunStats
+from rlplay.core.run.restarts import restart_if_stalled
 from rlplay.core.run.snapshot import Snapshot, StepResult, frozen
 from rlplay.core.run.user_code import Failure, raised, retry
 from rlplay.core.world.scenes import Scene
@@ -272,12 +273,13 @@ class Session:
         evals = self.evaluations
         t0 = time.perf_counter()
         seeds = [episode_seed(self.seed, CHECKPOINT, i) for i in range(evals.episodes_played, evals.episodes_played + evals.plan.episodes)]
-        returns = play_greedy(self.agent, self._eval_env, seeds, stop, self.scene.evaluation == "sampled")
+        returns = play_until_decided(self.agent, self._eval_env, seeds, stop, self.scene.evaluation == "sampled", evals.decider)
         if returns is None:
             evals.seconds += time.perf_counter() - t0
             return None
         state = self.agent.state_dict() if evals.plan.keep_best else None
         record = evals.add(returns, self.total_steps, self.stats.episodes, state)
+        restart_if_stalled(self, record)
         evals.seconds += time.perf_counter() - t0
         return record
 

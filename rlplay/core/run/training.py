@@ -192,6 +192,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
     def evaluated(record: EvalRecord) -> None:
         if out is not None:
             out.write(json.dumps(record.to_json()) + "\n")
+            if evals.restarts and evals.restarts[-1].after_eval == record.index:  # this evaluation found a stall
+                out.write(json.dumps(evals.restarts[-1].to_json()) + "\n")
         if on_eval is not None:
             on_eval(record)
 
@@ -226,6 +228,8 @@ def run_training(spec: RunSpec, session: Session | None = None, *, metrics: str 
         "final_state": "best" if best else "last",  # what was saved and evaluated: the best evaluation's state or the last
         "hyperparameters": session.hyperparameters(), "interrupted": interrupted,
     }
+    if evals.restarts:  # said only where a run restarted (the presets' summaries stay as they were)
+        summary["restarts"] = [r.steps for r in evals.restarts]
     if scene.evaluation != "greedy":  # said only where it is not the usual (the presets' summaries stay as they were)
         summary["evaluation"] = scene.evaluation
     opt = session.optimum() if diverged is None else None

@@ -102,6 +102,7 @@ class Scene:
     checkpoint_episodes: int | None = None  # episodes per such evaluation (default: eval_episodes)
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
+    max_return: float | None = None  # the most one episode can return: lets an evaluation stop once decided
     evaluation: str = "greedy"  # how evaluation acts: "greedy", or "sampled" from the policy (a stochastic optimum)
     challenge: Any = None  # a world.challenge.Challenge: targets to meet (None: no challenge)
 
@@ -195,7 +196,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
     agent_table.pop("algo")
     train = r.get(data, "train", dict, default={})
     r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved", "eval_every", "checkpoint_episodes",
-                             "stop_on_solved", "keep_best", "evaluation"))
+                             "stop_on_solved", "keep_best", "evaluation", "max_return"))
     scene = Scene(
         name=name, title=title, description=description, source=source, text=text, env=env,
         algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
@@ -207,6 +208,7 @@ def parse_scene(text: str, source: str, name: str) -> Scene:
         checkpoint_episodes=r.get(train, "checkpoint_episodes", int, prefix="train.", default=None, low=1),
         stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
         keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
+        max_return=r.get(train, "max_return", float, prefix="train.", default=None),
         evaluation=r.get(train, "evaluation", str, prefix="train.", default="greedy", choices=EVALUATIONS),
     )
     if isinstance(env, GridSpec) and env.continuing and max_steps is None:
