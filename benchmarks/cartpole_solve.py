@@ -8,6 +8,10 @@ Two protocols, both run here, side by side, on the same seeds and machine:
   evaluation time), the eval mean, and whether it is >= the scene's level (CartPole 475,
   Acrobot -100); and the seconds to the first solve without and with the preset's own
   evaluations up to it (prorated, as in benchmarks/preset_solve_rates.py: the metrics hold no clock).
+* ``solve``: the preset's own plan, stopped at its first solve (``--stop-on-solved``): the seconds a
+  user waits for it, exactly, without and with the preset's evaluations (its ``eval_seconds``). Set
+  beside the Zoo's training seconds (no evaluation time) on the same seeds: the issue asks for
+  at most 0.5× for DQN and PPO.
 * ``zoo``: the issue's reference protocol: greedy evaluation every 2,500 env steps (10 episodes,
   not counted as training time), the Zoo's budget (DQN 50,000 steps, PPO 100,000), the first
   evaluation with mean >= 475. Run on Stable-Baselines3 with RL Zoo's tuned CartPole-v1 settings
@@ -67,6 +71,15 @@ def preset_run(preset: str, seed: int) -> dict:
             "seconds": summary["wall_seconds"], "steps": summary["steps"], "eval": mean,
             "ok": level is not None and mean >= level, "rate": summary["steps_per_second"],
             "to_solve": to_solve[0], "to_solve_with_evals": to_solve[1]}
+
+
+def preset_to_solve(preset: str, seed: int) -> dict:
+    from rlplay.core.run.training import RunSpec, run_training
+
+    s = run_training(RunSpec.from_scene(preset, seed=seed, stop_on_solved=True, eval_episodes=0))
+    return {"kind": "solve", "name": f"solve {preset}", "seed": seed, "solved_at": s["solved_at_steps"],
+            "seconds": s["wall_seconds"], "steps": s["steps"], "rate": s["steps_per_second"],
+            "with_evals": s["wall_seconds"] + s["eval_seconds"]}
 
 
 def rlplay_zoo_protocol(preset: str, seed: int) -> dict:
@@ -137,9 +150,11 @@ def sb3_zoo_protocol(preset: str, seed: int) -> dict:
 
 
 def run_job(job: tuple) -> dict:
-    kind, preset, seed = job  # kind: "preset", "zoo sb3" or "zoo rlplay"
+    kind, preset, seed = job  # kind: "preset", "solve", "zoo sb3" or "zoo rlplay"
     if kind == "preset":
         return preset_run(preset, seed)
+    if kind == "solve":
+        return preset_to_solve(preset, seed)
     return (sb3_zoo_protocol if kind == "zoo sb3" else rlplay_zoo_protocol)(preset, seed)
 
 
@@ -172,12 +187,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", nargs="+", type=int, default=None)
     ap.add_argument("--random-seeds", type=int, default=0, metavar="N", help="N seeds drawn at random (printed)")
     ap.add_argument("--zoo", action=argparse.BooleanOptionalAction, default=True, help="the side-by-side RL Zoo reference")
+    ap.add_argument("--no-preset", dest="preset", action="store_false", help="leave out the full preset runs (the zoo and solve rows only)")
     ap.add_argument("--workers", type=int, default=1, help="runs at once (each one thread); timings are noisier above 1")
     args = ap.parse_args(argv)
     seeds = args.seeds or (sorted(random.SystemRandom().sample(range(100, 100_000), args.random_seeds))
                            if args.random_seeds else [3, 4, 5, 6, 7])
     print("seeds:", " ".join(map(str, seeds)), flush=True)
-    jobs = [("preset", p, s) for p in args.presets for s in seeds]
+    jobs = [("preset", p, s) for p in args.presets for s in seeds] if args.preset else []
     compared = [p for p in args.presets if p in ZOO]
     if args.zoo and not compared:
         args.zoo = False  # no preset here has a Zoo counterpart
@@ -189,23 +205,30 @@ def main(argv: list[str] | None = None) -> int:
             args.zoo = False
         else:  # interleaved, so both see the same machine load
             jobs += [job for p in compared for s in seeds
-                     for job in (("zoo sb3", p, s), ("zoo rlplay", p, s))]
+                     for job in (("zoo sb3", p, s), ("zoo rlplay", p, s), ("solve", p, s))]
     rows: list[dict] = []
     with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=1) as pool:
         for r in pool.imap(run_job, jobs):
             rows.append(r)
             extra = f"  eval {r['eval']:7.1f}{'' if r['ok'] else '  BELOW LEVEL'}" if "eval" in r else ""
+            extra += f"  with evals {r['with_evals']:6.1f}" if "with_evals" in r else ""
             print(f"{r['kind']:<6} {r['name']:<20} seed {r['seed']:>6}  solved_at {fmt(r['solved_at'], ',d'):>7}"
                   f"  train s {r['seconds']:6.1f}  steps/s {r['rate']:7,.0f}{extra}", flush=True)
     print()
-    for preset in args.presets:
+    for preset in args.presets if args.preset else ():
         report([r for r in rows if r["kind"] == "preset" and r["name"] == preset], preset)
     for preset in compared if args.zoo else ():
         algo = ZOO[preset][0]
         zoo = report([r for r in rows if r["name"] == f"sb3 zoo {algo}"], f"zoo {algo}: SB3")
         ours = report([r for r in rows if r["name"] == f"rlplay {preset}"], f"zoo {algo}: rlplay")
+        solve = [r for r in rows if r["name"] == f"solve {preset}"]
+        report(solve, f"{preset} to its solve")
         if zoo["steps"] and ours["steps"] and zoo["seconds"] and ours["seconds"]:
             print(f"rlplay / zoo ({algo}): env steps {ours['steps'] / zoo['steps']:.2f}×, training seconds {ours['seconds'] / zoo['seconds']:.2f}×")
+        if zoo["seconds"] and solve:  # the preset's own plan, evaluations counted, against the Zoo's training alone
+            med = statistics.median
+            print(f"{preset} to its solve / zoo {algo} training seconds: {med(r['seconds'] for r in solve) / zoo['seconds']:.2f}× without"
+                  f" its evaluations, {med(r['with_evals'] for r in solve) / zoo['seconds']:.2f}× with them")
     return 0
 
 

@@ -40,7 +40,7 @@ def test_restart_after_is_off_by_default_and_left_out_of_the_record_while_off():
 
 def run(tmp_path, name: str, *settings, **budget) -> tuple[dict, list[dict], bytes]:
     spec = RunSpec.from_scene("cartpole", seed=11, steps=3000, eval_every=300, checkpoint_episodes=3, eval_episodes=0,
-                              settings=QUICK + settings, **budget)
+                              stop_on_solved=False, settings=QUICK + (("restart_after", "--restart-after", 0),) + settings, **budget)
     path = tmp_path / f"{name}.jsonl"
     summary = run_training(spec, metrics=str(path))
     lines = [json.loads(line) for line in path.read_text().splitlines()]
@@ -65,7 +65,8 @@ def test_a_stalled_run_restarts_from_fresh_weights_and_says_so(tmp_path):
 
 
 def test_a_restart_gives_fresh_weights_and_a_marker_on_the_reward_plot():
-    spec = RunSpec.from_scene("cartpole", seed=5, eval_every=300, checkpoint_episodes=2, settings=QUICK)
+    spec = RunSpec.from_scene("cartpole", seed=5, eval_every=300, checkpoint_episodes=2, stop_on_solved=False,
+                              settings=QUICK + (("restart_after", "--restart-after", 0),))
     session = spec.session()
     session.run(steps=600)
     before = [p.detach().clone() for p in session.agent.q_net.parameters()]
@@ -100,11 +101,9 @@ def test_an_evaluation_is_decided_once_the_rest_cannot_reach_the_level_or_beat_t
 
 @pytest.mark.parametrize("keep_best", [False, True])
 def test_with_max_return_a_decided_evaluation_plays_fewer_episodes_and_none_solves_short(tmp_path, keep_best):
-    text = load_scene("cartpole").text.replace("keep_best = true", f"keep_best = {str(keep_best).lower()}\nmax_return = 500.0")
-    scene_file = tmp_path / "cut.toml"
-    scene_file.write_text(text)
-    spec = RunSpec.from_scene(str(scene_file), seed=3, steps=3000, eval_every=300, checkpoint_episodes=20,
-                              eval_episodes=0, settings=QUICK)
+    assert load_scene("cartpole").max_return == 500.0
+    spec = RunSpec.from_scene("cartpole", seed=3, steps=3000, eval_every=300, checkpoint_episodes=20, eval_episodes=0,
+                              keep_best=keep_best, stop_on_solved=False, settings=QUICK)
     path = tmp_path / "m.jsonl"
     run_training(spec, metrics=str(path))
     evals = [json.loads(line) for line in path.read_text().splitlines() if line.startswith('{"eval"')]
