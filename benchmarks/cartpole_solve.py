@@ -111,13 +111,14 @@ def sb3_zoo_protocol(preset: str, seed: int) -> dict:
             super().__init__()
             self.env = gym.make("CartPole-v1")
             self.eval_seconds, self.solved_at, self.k, self.next_at = 0.0, None, 0, ZOO_EVERY
+            self.eval_cpu = 0.0
 
         def _on_step(self) -> bool:
             # With n parallel envs a call comes every n steps: evaluate at the first one past each 2,500.
             if self.num_timesteps < self.next_at:
                 return True
             self.next_at += ZOO_EVERY
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             returns = []
             for _ in range(ZOO_EPISODES):
                 obs, _ = self.env.reset(seed=10_000_000 + seed * 1000 + self.k)
@@ -129,6 +130,7 @@ def sb3_zoo_protocol(preset: str, seed: int) -> dict:
                     total, done = total + r, term or trunc
                 returns.append(total)
             self.eval_seconds += time.perf_counter() - t0
+            self.eval_cpu += time.process_time() - c0
             if float(np.mean(returns)) >= SOLVED:
                 self.solved_at = self.num_timesteps
                 return False
@@ -146,16 +148,23 @@ def sb3_zoo_protocol(preset: str, seed: int) -> dict:
     seconds = time.perf_counter() - t0 - callback.eval_seconds
     steps = model.num_timesteps
     return {"kind": "zoo", "name": f"sb3 zoo {algo}", "seed": seed, "solved_at": callback.solved_at,
-            "seconds": seconds, "steps": steps, "rate": steps / seconds, "with_evals": seconds + callback.eval_seconds}
+            "seconds": seconds, "steps": steps, "rate": steps / seconds, "with_evals": seconds + callback.eval_seconds,
+            "eval_cpu": callback.eval_cpu}
 
 
 def run_job(job: tuple) -> dict:
+    """One run in a process of its own; ``cpu``: its CPU seconds, evaluations and all (less the Zoo's
+    evaluations for SB3): on a loaded machine a fairer clock than the wall's."""
     kind, preset, seed = job  # kind: "preset", "solve", "zoo sb3" or "zoo rlplay"
+    c0 = time.process_time()
     if kind == "preset":
-        return preset_run(preset, seed)
-    if kind == "solve":
-        return preset_to_solve(preset, seed)
-    return (sb3_zoo_protocol if kind == "zoo sb3" else rlplay_zoo_protocol)(preset, seed)
+        row = preset_run(preset, seed)
+    elif kind == "solve":
+        row = preset_to_solve(preset, seed)
+    else:
+        row = (sb3_zoo_protocol if kind == "zoo sb3" else rlplay_zoo_protocol)(preset, seed)
+    row["cpu"] = time.process_time() - c0 - row.pop("eval_cpu", 0.0)
+    return row
 
 
 def fmt(x: float | None, spec: str) -> str:
@@ -212,6 +221,7 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(r)
             extra = f"  eval {r['eval']:7.1f}{'' if r['ok'] else '  BELOW LEVEL'}" if "eval" in r else ""
             extra += f"  with evals {r['with_evals']:6.1f}" if "with_evals" in r else ""
+            extra += f"  cpu s {r['cpu']:6.1f}"
             print(f"{r['kind']:<6} {r['name']:<20} seed {r['seed']:>6}  solved_at {fmt(r['solved_at'], ',d'):>7}"
                   f"  train s {r['seconds']:6.1f}  steps/s {r['rate']:7,.0f}{extra}", flush=True)
     print()
@@ -227,6 +237,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"rlplay / zoo ({algo}): env steps {ours['steps'] / zoo['steps']:.2f}×, training seconds {ours['seconds'] / zoo['seconds']:.2f}×")
         if zoo["seconds"] and solve:  # the preset's own plan, evaluations counted, against the Zoo's training alone
             med = statistics.median
+            print(f"{preset} to its solve, evaluations and all / zoo {algo} training, CPU seconds:"
+                  f" {med(r['cpu'] for r in solve):.1f} / {med(r['cpu'] for r in rows if r['name'] == f'sb3 zoo {algo}'):.1f}")
             print(f"{preset} to its solve / zoo {algo} training seconds: {med(r['seconds'] for r in solve) / zoo['seconds']:.2f}× without"
                   f" its evaluations, {med(r['with_evals'] for r in solve) / zoo['seconds']:.2f}× with them")
     return 0

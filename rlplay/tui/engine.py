@@ -14,7 +14,7 @@ from __future__ import annotations
 import queue
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from rlplay.core.run.optimum_search import OptimumSearch
@@ -171,6 +171,8 @@ class Engine:
     def _run(self, job: Job, stop: Callable[[], bool]) -> None:
         session = self.session
         if job.kind == "train":
+            if session.evaluations.stop_now:  # the preset stopped at its solve; training again goes on past it
+                session.set_eval_plan(replace(session.evaluations.plan, stop_on_solved=False))
             session.run(stop=fair(stop), rate=job.rate)
         elif job.kind == "step":
             session.step()

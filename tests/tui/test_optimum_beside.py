@@ -50,3 +50,29 @@ def test_closing_stops_the_search():
     assert engine.optimum_search.wait(2.0), "the search thread should end at its next sweep"
     thread.join(2)
     assert session.snapshot.optimum is None
+
+
+def test_training_again_after_a_preset_stopped_at_its_solve_goes_on_past_it():
+    from tui_support import GRID
+
+    from rlplay.core.world.scenes import parse_scene
+
+    # Any greedy walk of the room scores above -200 (100 steps at most, a hole -10): the first evaluation solves.
+    text = GRID.replace("solved = -8.0", "solved = -200.0") + "eval_every = 50\nstop_on_solved = true\n"
+    session = Session(parse_scene(text, source="test", name="grid-test"), seed=2)
+    engine, thread = _engine(session)
+    try:
+        engine.submit(Job("train"))
+        engine.wait_idle()  # the run ends by itself at the solve
+        assert session.evaluations.solved_at_steps == 50 == session.total_steps
+        engine.submit(Job("train"))
+        for _ in range(10_000):  # a second press of space trains on (10 s at most)
+            if session.total_steps >= 200:
+                break
+            threading.Event().wait(0.001)
+        engine.pause()
+        engine.wait_idle()
+        assert session.total_steps >= 200 and not session.evaluations.plan.stop_on_solved
+        assert session.evaluations.solved_at_steps == 50
+    finally:
+        engine.close()
