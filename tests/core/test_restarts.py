@@ -52,11 +52,16 @@ def test_a_stalled_run_restarts_from_fresh_weights_and_says_so(tmp_path):
     events = [line for line in lines if line.get("event") == "restart"]
     assert events, "ten evaluations of a 3,000-step run with a patience of 2 should stall at least once"
     assert summary["restarts"] == [e["steps"] for e in events]
-    evals = {line["eval"]: line for line in lines if "eval" in line and "event" not in line}
+    evals = {line["eval"]: line for line in lines if "eval" in line}  # an event line has no "eval" key
     for e in events:  # each follows the evaluation that found the stall, two below the attempt's best
-        assert lines[lines.index(e) - 1] == evals[e["eval"]]
-        assert all(evals[i]["mean_return"] <= e["attempt_best_mean_return"] for i in (e["eval"] - 1, e["eval"]))
+        assert lines[lines.index(e) - 1] == evals[e["after_eval"]]
+        assert all(evals[i]["mean_return"] <= e["attempt_best_mean_return"] for i in (e["after_eval"] - 1, e["after_eval"]))
     assert summary["hyperparameters"]["restart_after"] == 2
+    from rlplay.core.sweep.figure import evaluation_points
+    from rlplay.core.sweep.stats import episode_returns
+
+    assert len(evaluation_points([first.decode()], "steps")[0]) == len(evals)  # the plot's readers skip events
+    assert len(episode_returns(first.decode(), "steps")[0]) == sum("episode" in line for line in lines)
     _, _, again = run(tmp_path, "b", ("restart_after", "--restart-after", 2))
     assert again == first  # deterministic by seed: the fresh weights come from the run's own stream
     plain, plain_lines, _ = run(tmp_path, "c")
@@ -113,4 +118,4 @@ def test_with_max_return_a_decided_evaluation_plays_fewer_episodes_and_none_solv
     assert all(e["eval_episodes"] % 10 == 0 and not e["solved"] and e["mean_return"] < 475 for e in short)
     assert all(e["solved"] is False or e["eval_episodes"] == 20 for e in evals)
     for e in short if keep_best else ():  # never the one kept: at most the best before it
-        assert e["mean_return"] <= max(b["mean_return"] for b in evals if b["eval"] < e["eval"])
+        assert e["mean_return"] <= max(b["mean_return"] for b in evals if b["eval"] < e["after_eval"])

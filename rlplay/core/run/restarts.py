@@ -32,8 +32,9 @@ class RestartRecord:
     attempt_best: float  # the best mean of the attempt that stalled
 
     def to_json(self) -> dict:
+        # No "eval" key: readers of --metrics tell an evaluation line by it.
         return {"event": "restart", "restart": self.index, "steps": self.steps, "episodes": self.episodes,
-                "eval": self.after_eval, "attempt_best_mean_return": self.attempt_best}
+                "after_eval": self.after_eval, "attempt_best_mean_return": self.attempt_best}
 
 
 def stalled(records: list[EvalRecord], patience: int) -> bool:

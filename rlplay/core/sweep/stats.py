@@ -92,7 +92,7 @@ def episode_returns(metrics_text: str, x: str = "steps") -> tuple[np.ndarray, np
     for line in metrics_text.splitlines():
         if line.strip():
             row = json.loads(line)
-            if "eval" not in row:
+            if "eval" not in row and "event" not in row:  # episode lines only
                 xs.append(row["steps" if x == "steps" else "episode"])
                 returns.append(row["return"])
     return np.asarray(xs, dtype=float), np.asarray(returns, dtype=float)
