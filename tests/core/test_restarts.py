@@ -102,6 +102,10 @@ def test_an_evaluation_is_decided_once_the_rest_cannot_reach_the_level_or_beat_t
     kept.add([300.0] * 20, 100, 1, {"w": 1})
     assert kept.decided([50.0] * 10) and not kept.decided([150.0] * 10)  # ceiling 275 ≤ 300; 325 > 300
     assert Evaluations(EvalPlan(every=100, episodes=20, solved=475.0)).decider is None  # no max_return: plays all
+    kept.add([500.0] * 20, 200, 2, {"w": 2})  # solved, and kept at 500: nothing can beat it
+    assert kept.decided([500.0] * 10)
+    short = kept.add([500.0] * 10, 300, 3, {"w": 3})
+    assert not short.solved and kept.kept.steps == 200  # ten episodes at 500 are not a solve, nor kept
 
 
 @pytest.mark.parametrize("keep_best", [False, True])

@@ -110,8 +110,9 @@ class Evaluations:
         mean = sum(returns) / len(returns)
         self.count += 1
         self.episodes_played += len(returns)
-        record = EvalRecord(self.count, steps, episodes, mean, min(returns), max(returns), len(returns),
-                            plan.solved is not None and mean >= plan.solved)
+        # Solved only on the full count: one stopped once decided (max_return) never is.
+        solved = plan.solved is not None and mean >= plan.solved and len(returns) >= plan.episodes
+        record = EvalRecord(self.count, steps, episodes, mean, min(returns), max(returns), len(returns), solved)
         self.records.append(record)
         if record.solved and self.solved_at_steps is None:
             self.solved_at_steps = steps
