@@ -17,7 +17,7 @@ from __future__ import annotations
 import copy
 from collections import deque
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 if TYPE_CHECKING:
     from rlplay.core.world.scenes import Scene
@@ -42,13 +42,14 @@ class EvalPlan:
     stop_on_solved: bool = False
     stop_at: float | None = None  # the level that stops training, where not ``solved`` (a margin above it)
     keep_best: bool = False
+    max_return: float | None = None  # the most one episode can return (None: every evaluation plays all its episodes)
 
 
 def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
     """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
     plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
             "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "stop_at": scene.stop_at,
-            "keep_best": scene.keep_best}
+            "keep_best": scene.keep_best, "max_return": scene.max_return}
     plan.update({k: v for k, v in changes.items() if v is not None})
     return EvalPlan(**plan)
 
@@ -88,6 +89,7 @@ class Evaluations:
         self.kept: EvalRecord | None = None
         self.solved_at_steps: int | None = None
         self.stop_level_reached = False  # an evaluation reached the plan's stop_at
+        self.restarts: list = []  # RestartRecord (rlplay.core.run.restarts), in order
         self.next_at: int | None = None
         self.schedule(0)
 
@@ -110,12 +112,13 @@ class Evaluations:
         mean = sum(returns) / len(returns)
         self.count += 1
         self.episodes_played += len(returns)
-        record = EvalRecord(self.count, steps, episodes, mean, min(returns), max(returns), len(returns),
-                            plan.solved is not None and mean >= plan.solved)
+        # Solved only on the full count: one stopped once decided (max_return) never is.
+        solved = plan.solved is not None and mean >= plan.solved and len(returns) >= plan.episodes
+        record = EvalRecord(self.count, steps, episodes, mean, min(returns), max(returns), len(returns), solved)
         self.records.append(record)
         if record.solved and self.solved_at_steps is None:
             self.solved_at_steps = steps
-        if plan.stop_at is not None and mean >= plan.stop_at:
+        if plan.stop_at is not None and mean >= plan.stop_at and len(returns) >= plan.episodes:
             self.stop_level_reached = True
         if self.best is None or mean > self.best.mean:
             self.best = record
@@ -127,6 +130,22 @@ class Evaluations:
             self.kept = record
         self.schedule(steps)
         return record
+
+    @property
+    def decider(self) -> Callable[[list[float]], bool] | None:
+        """What tells an evaluation it may stop early (None: the plan has no max_return, it plays all)."""
+        return self.decided if self.plan.max_return is not None else None
+
+    def decided(self, returns: list[float]) -> bool:
+        """True once the rest of this evaluation's episodes cannot change what it decides: even if each
+        returned ``max_return``, it would neither reach the solved level (not reached before) nor beat
+        the kept best. Its mean is then that of the episodes played: never solved, never kept."""
+        plan = self.plan
+        ceiling = (sum(returns) + (plan.episodes - len(returns)) * plan.max_return) / plan.episodes
+        may_solve = plan.solved is not None and self.solved_at_steps is None and ceiling >= plan.solved
+        may_solve |= plan.stop_at is not None and not self.stop_level_reached and ceiling >= plan.stop_at
+        may_be_kept = plan.keep_best and (self.kept is None or ceiling > self.kept.mean)
+        return not (may_solve or may_be_kept)
 
     @property
     def stop_now(self) -> bool:
