@@ -179,7 +179,7 @@ async def test_grid_colours_follow_the_theme():
         grid = app.screen.query_one("#grid")
 
         def cell_background(row: int, col: int) -> str:
-            h = grid.layout().h  # the row's middle line, where its glyphs are
+            h = grid.cells_on_screen().h  # the row's middle line, where its glyphs are
             segments = [s for s in grid.render_line(row * h + (h - 1) // 2) if s.text.strip() or s.style.bgcolor]
             return segments[col].style.bgcolor.triplet.hex
 

@@ -49,12 +49,14 @@ async def test_first_space_trains_at_the_pace_and_plus_and_star_go_faster():
     app = RlplayApp(Session(scene), deterministic=True, speed=default_speed(scene))
     async with app.run_test(size=(120, 36)) as pilot:
         await app.settle()
-        await pilot.press("space")
         started = time.monotonic()
+        await pilot.press("space")
         await wait_for(pilot, lambda: app.session.snapshot.episodes >= 1)  # an episode is seen
         await pilot.pause(0.5)
         steps, elapsed = app.session.snapshot.steps, time.monotonic() - started
-        assert steps <= 50 * elapsed + 10  # paced: a load can only slow it down
+        # Paced (flat out is thousands a second): a load only slows it, and a late step is made up
+        # within a quarter second.
+        assert steps <= 50 * (elapsed + 0.25) + 5
         status = app.screen.query_one("#status")
         text = status.render().plain
         assert "speed 50/s  + faster  * max" in text

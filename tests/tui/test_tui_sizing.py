@@ -45,7 +45,7 @@ async def test_the_cliff_fills_its_panel_and_the_agent_and_arrows_sit_in_their_c
             await app.settle()
         await pilot.pause()
         grid = app.screen.query_one("#grid")
-        layout = grid.layout()
+        layout = grid.cells_on_screen()
         panel_width = grid.parent.size.width
         assert layout.w == min(panel_width // 12, MAX_CELL_WIDTH) and layout.cols == 12 and layout.rows == 4
         assert panel_width - 12 * layout.w < 12  # the world fills its panel's width
@@ -78,7 +78,7 @@ async def test_values_written_on_cells_stay_over_their_arrows_in_a_big_panel():
         await app.settle()
         await pilot.pause()
         grid = app.screen.query_one("#grid")
-        layout = grid.layout()
+        layout = grid.cells_on_screen()
         assert layout.w >= 7 and layout.h >= 3
         lines = lines_of(grid)
         values = app.session.snapshot.view.values
@@ -98,7 +98,7 @@ async def test_a_world_bigger_than_its_panel_follows_the_agent_one_character_a_c
         await app.settle()
         await pilot.pause()
         grid = app.screen.query_one("#grid")
-        layout = grid.layout()
+        layout = grid.cells_on_screen()
         assert (layout.w, layout.h) == (2, 1) and layout.rows < 60  # 60 columns fit 150, the rows do not
         row, col = divmod(int(app.session.snapshot.obs), 60)
         top = window(row, layout.rows, 60)

@@ -58,7 +58,7 @@ OPTIMUM_MODES = ("off", "marks", "V*", "V − V*")  # what `o` cycles through
 MIN_ROWS = 3
 
 
-class Layout(NamedTuple):
+class CellsOnScreen(NamedTuple):
     """How a frame is laid out: each cell's characters and lines, the rows and columns on screen, the legend."""
 
     w: int
@@ -125,7 +125,7 @@ class GridView(Widget):
         self.refresh()
 
     # --- what is on screen -----------------------------------------------------------------
-    def layout(self) -> Layout:
+    def cells_on_screen(self) -> CellsOnScreen:
         """Each cell's size, the cells that fit and the legend: the width decides the cells' width,
         what is left of the panel's height under the legend their lines, then how many rows fit."""
         nrows, ncols = self.env.nrows, self.env.ncols
@@ -136,16 +136,16 @@ class GridView(Widget):
         cols = min(ncols, max(width // w, 1)) if laid_out else ncols
         legend = self._legend(w, cols)
         if height is None:
-            return Layout(*cell_size(nrows, ncols, width, None, numbers), nrows, cols, legend)
+            return CellsOnScreen(*cell_size(nrows, ncols, width, None, numbers), nrows, cols, legend)
         room = height - len(legend) - self._wind_lines()
         # Two legend lines kept for the cells' height: a legend that wraps now and then must not resize them.
         grow = panel_room(self, GROW_SHARE)[1] or height
         w, h = cell_size(nrows, ncols, width, max(grow - max(len(legend), 2) - self._wind_lines(), 1), numbers)
-        return Layout(w, h, min(nrows, max(room // h, MIN_ROWS)), cols, legend)
+        return CellsOnScreen(w, h, min(nrows, max(room // h, MIN_ROWS)), cols, legend)
 
     def shown(self) -> tuple[int, int]:
         """(rows, columns) of cells that fit the panel (its container's max-height): the whole world when it fits."""
-        layout = self.layout()
+        layout = self.cells_on_screen()
         return layout.rows, layout.cols
 
     def _wind_lines(self) -> int:
@@ -211,7 +211,7 @@ class GridView(Widget):
         self._colours = None if self._values is None else value_colours(self._values, low, high, self.colours.scale).tolist()
         self._finite = None if self._values is None else np.isfinite(self._values).tolist()
         # A layout pass costs far more than a repaint: only when the widget's size changed.
-        size = self._content_size(self.layout())
+        size = self._content_size(self.cells_on_screen())
         self.refresh(layout=size != self._drawn_size)
         self._drawn_size = size
 
@@ -247,27 +247,27 @@ class GridView(Widget):
             low, high = -max(abs(low), abs(high)), max(abs(low), abs(high))
         return low, high
 
-    def _content_size(self, layout: Layout) -> tuple[int, int]:
+    def _content_size(self, layout: CellsOnScreen) -> tuple[int, int]:
         return (max(layout.cols * layout.w, *(line.cell_len for line in layout.legend)),
                 layout.rows * layout.h + self._wind_lines() + len(layout.legend))
 
     def get_content_width(self, container, viewport) -> int:
-        return self._content_size(self.layout())[0]
+        return self._content_size(self.cells_on_screen())[0]
 
     def get_content_height(self, container, viewport, width: int) -> int:
-        return self._content_size(self.layout())[1]
+        return self._content_size(self.cells_on_screen())[1]
 
     def render_lines(self, crop: Region) -> list[Strip]:
         if self.shown() != self._prepared_for and self._snap is not None:  # resized since the last snapshot
             self._prepare(self._snap)
-        self._frame = (self.layout(), {})  # once per render, not per line; the rows' cells as drawn
+        self._frame = (self.cells_on_screen(), {})  # once per render, not per line; the rows' cells as drawn
         try:
             return super().render_lines(crop)
         finally:
             self._frame = None
 
     def render_line(self, y: int) -> Strip:
-        layout, rows_drawn = self._frame or (self.layout(), {})
+        layout, rows_drawn = self._frame or (self.cells_on_screen(), {})
         base = self.rich_style
         if (layout.rows, layout.cols) != self._prepared_for:
             self._values = self._greedy = self._wrong = self._colours = None  # nothing to draw until prepared
@@ -285,7 +285,7 @@ class GridView(Widget):
             return Strip(layout.legend[y].render(self.app.console)).apply_style(base)
         return Strip.blank(self.size.width, base)
 
-    def _row(self, y: int, layout: Layout) -> list[Cell]:
+    def _row(self, y: int, layout: CellsOnScreen) -> list[Cell]:
         """Row ``y`` on screen, each cell as drawn; with room (DP agents) a value written over the arrows."""
         w, cols = layout.w, layout.cols
         ncols = self.env.ncols
