@@ -38,7 +38,6 @@ if TYPE_CHECKING:
     from rlplay.core.world.editing import SceneDraft
 
 
-
 class EngineError(Message):
     def __init__(self, job: Job, error: BaseException) -> None:
         super().__init__()

@@ -145,5 +145,5 @@ async def test_cartpole_is_drawn_in_proportion_to_its_panel():
             shapes[size] = (view.size.height, track.rindex("┴") - track.index("┴"), cart)
             assert view.size.height <= view.parent.parent.size.height // 2  # the plot keeps its half
     (small_height, small_track, small_cart), (big_height, big_track, big_cart) = shapes[(80, 24)], shapes[(200, 60)]
-    assert big_height > small_height and big_track > 3 * small_track
+    assert big_height > small_height and big_track > 3 * small_track and small_cart == [5]  # at 80×24: as before
     assert len(big_cart) > 1 and big_cart[0] == pytest.approx(big_track * 0.4 / 4.8, abs=2)  # gymnasium's 0.4 m cart on 4.8 m

@@ -219,8 +219,7 @@ class Session:
                 self._rate = done / max(now - t0 - (evals.seconds - eval_seconds_before), 1e-9)
                 self.snapshot = self._make_snapshot(None, watched=True)
                 last_publish = now
-            if rate:  # slow motion: sleep in short slices, so stopping never waits out a slow step
-                # On a schedule, not a fixed nap: a late wake (a loaded machine) is made up, up to a quarter second.
+            if rate:  # slow motion on a schedule (a late wake made up, up to 0.25 s), napping in short slices
                 wake = max(wake + 1.0 / rate, time.perf_counter() - 0.25)
                 while not should_stop() and (left := wake - time.perf_counter()) > 0:
                     nap(min(left, 0.02))
