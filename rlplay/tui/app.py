@@ -9,6 +9,7 @@ back only rare events (a job finished, an error, a new session) with ``post_mess
 from __future__ import annotations
 
 import asyncio
+import os
 from typing import TYPE_CHECKING, Callable, Iterable
 
 from textual.app import App, SystemCommand
@@ -18,16 +19,14 @@ from textual.worker import get_current_worker
 
 from rlplay.core import agents
 from rlplay.core.errors import RlplayError
-from rlplay.core.params import specs
 from rlplay.core.paths import PathRefused, typed_path, typed_scene
 from rlplay.core.run.session import Session
 from rlplay.core.world.scenes import Scene, bundled_names, load_scene
 from rlplay.core.run.user_code import AgentRaised
 from rlplay.tui.agent_watch import AgentWatcher, fits_quietly
-from rlplay.tui.engine import RELOAD, Engine, Job
+from rlplay.tui.engine import RELOAD, Engine, Job, ProcessEngine
 from rlplay.tui.keys import CommandScreen
 from rlplay.tui.widgets.error_panel import clear_agent_error, show_agent_error
-from rlplay.tui.saving import save_agent, set_keep_best
 from rlplay.tui.screens.dialogs import HelpScreen, PathPrompt, RaceDialog, ScenePicker
 from rlplay.tui.screens.main import MainScreen
 
@@ -71,10 +70,11 @@ class RlplayApp(App):
     def __init__(self, session: Session, *, speed: float | None = None, poll_hz: float = 10.0,
                  deterministic: bool = False, train: bool = False, edit: "SceneDraft | None" = None,
                  race: list[Contestant] | None = None, race_workers: int | None = None,
-                 race_metrics: str | None = None) -> None:
+                 race_metrics: str | None = None, worker: bool = False) -> None:
         super().__init__()
         self.draft = edit  # the world being edited; ``edit`` opens the editor on it first (``rlplay edit``)
-        self.engine = Engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
+        engine = Engine if not (worker or os.environ.get("RLPLAY_WORKER")) else ProcessEngine
+        self.engine = engine(session, on_error=lambda job, exc: self.post_message(EngineError(job, exc)),
                              on_session=lambda s, job: self.post_message(SessionChanged(s, job)),
                              on_done=lambda job: self.post_message(JobDone(job)))
         self.speed = speed
@@ -152,7 +152,7 @@ class RlplayApp(App):
 
     def policy_update(self) -> None:
         """Policy iteration's greedy improvement now (u), between two training runs; the note is shown."""
-        self._between_runs(lambda s: s.policy_update())
+        self._between_runs("policy_update")
 
     def change_speed(self, direction: int) -> None:
         i = SPEEDS.index(self.speed) if self.speed in SPEEDS else len(SPEEDS) - 1
@@ -162,39 +162,29 @@ class RlplayApp(App):
 
     def publish_soon(self) -> None:
         """Paused: apply a hyperparameter change now so the panels show it."""
-        self.engine.submit(Job("call", call=lambda s: (s.publish(), None)[1]))
+        self.engine.submit(Job("call", command="publish"))
 
     def find_optimum(self) -> None:
         """Find the world's exact optimum for the agent's γ beside training (the engine's search
         thread), for the plot's reference line and the `o` overlay. Cached per world and γ."""
         self.engine.find_optimum()
 
-    def _replace(self, build, label: str, resume_on_error: bool) -> None:
+    def _replace(self, how: str, what: object, label: str, resume_on_error: bool) -> None:
+        """A new session, built where the session lives (rlplay.core.run.commands, "build")."""
         was = self.pause()
         self._resume_on_error = was and resume_on_error  # before submitting: the job may fail at once
-        keep_best = self.keep_best
-
-        def build_keeping_settings(s: Session) -> Session:
-            new = build(s)
-            if keep_best is not None and new.evaluations.plan.keep_best != keep_best:
-                set_keep_best(new, keep_best)
-            return new
-
-        self.engine.submit(Job("call", call=build_keeping_settings, label=label))
+        self.engine.submit(Job("call", command="build", args=(how, what, self.keep_best), label=label))
 
     def reset_agent(self) -> None:
-        self._replace(lambda s: Session(s.scene, s.algo, dict(s.params), s.seed), "Agent reset", False)
+        self._replace("reset", None, "Agent reset", False)
 
     def switch_algorithm(self, algo: str) -> None:
-        def build(s: Session) -> Session:
-            shared = {k: v for k, v in s.params.items() if k in specs(agents.agent_class(algo).Config)}
-            return Session(s.scene, algo, shared, s.seed)
-        self._replace(build, f"Algorithm: {algo}", True)
+        self._replace("algo", algo, f"Algorithm: {algo}", True)
 
     def switch_scene(self, ref: str) -> None:
         scene_ref = self.typed(ref, lambda text: typed_scene(text, bundled_names()))
         if scene_ref is not None:
-            self._replace(lambda s: Session(load_scene(scene_ref)), f"Scene: {ref}", True)
+            self._replace("scene", scene_ref, f"Scene: {ref}", True)
 
     def play_draft(self, draft: "SceneDraft") -> None:
         """From the editor to the playground on the edited world (valid: the editor checked)."""
@@ -203,7 +193,7 @@ class RlplayApp(App):
         self.draft = draft
         while not isinstance(self.screen, MainScreen):
             self.pop_screen()
-        self._replace(lambda s: Session(scene), f"Playing {scene.title}", False)
+        self._replace("play", scene, f"Playing {scene.title}", False)
 
     def edit_scene(self) -> None:
         """Open the current grid world in the editor: the draft it came from, if it came from one."""
@@ -220,10 +210,10 @@ class RlplayApp(App):
         self.pause()
         self.push_screen(EditorScreen(draft))
 
-    def _between_runs(self, call) -> None:
-        """Run ``call`` on the session between two training runs: pause, call, carry on if it ran."""
+    def _between_runs(self, command: str, *args: object) -> None:
+        """Run ``command`` on the session between two training runs: pause, run it, carry on if it ran."""
         was = self.pause()
-        self.engine.submit(Job("call", call=call))
+        self.engine.submit(Job("call", command=command, args=args))
         if was:
             self.engine.submit(Job("train", rate=self.speed))
 
@@ -232,18 +222,18 @@ class RlplayApp(App):
         target = self.typed(path)
         if target is not None:
             self.last_path = path
-            self._between_runs(lambda s: save_agent(s, target))
+            self._between_runs("save", target)
 
     def toggle_keep_best(self) -> None:
         current = self.keep_best if self.keep_best is not None else self.session.snapshot.keeps_best
         on = self.keep_best = not current
-        self._between_runs(lambda s: set_keep_best(s, on))
+        self._between_runs("keep_best", on)
 
     def load(self, path: str) -> None:
         source = self.typed(path)
         if source is not None:
             self.last_path = path
-            self._replace(lambda s: Session.load(source), f"Loaded {path}", True)
+            self._replace("load", source, f"Loaded {path}", True)
 
     def start_race(self, contestants: list[Contestant]) -> None:
         """Pause this session and race ``contestants`` on a screen of their own; x comes back here."""

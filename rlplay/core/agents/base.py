@@ -63,6 +63,18 @@ class World:
     initial_policy: np.ndarray | None = None  # an action per state to start policy evaluation from (Example 4.2's π0)
     legal_actions: Sequence[int] | None = None  # per state, how many actions (0 … n − 1) it has; None: all of them
 
+    @classmethod
+    def of_env(cls, env: Any, bounds: Any = None) -> "World":
+        """What an agent may know of ``env`` (made by ``rlplay.core.envs.make_env``): spaces, names, model."""
+        unwrapped = env.unwrapped
+        return cls(
+            observation_space=env.observation_space,
+            action_space=env.action_space,
+            action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(env.action_space.n)),
+            model=getattr(unwrapped, "P", None), bounds=bounds, initial_policy=getattr(unwrapped, "initial_policy", None),
+            legal_actions=getattr(unwrapped, "legal_actions", None),
+        )
+
     @property
     def n_actions(self) -> int:
         return int(self.action_space.n)

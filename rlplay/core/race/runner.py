@@ -9,10 +9,8 @@ compact updates. Nothing here trains in the calling process, and nothing imports
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import queue
-import sys
 import time
 from collections import deque
 from dataclasses import dataclass, field
@@ -22,7 +20,9 @@ import numpy as np
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.params import with_value
+from rlplay.core.race import processes
 from rlplay.core.race.contestants import Contestant
+from rlplay.core.race.processes import CLOSE_TIMEOUT
 from rlplay.core.race.table import Row
 from rlplay.core.run.session import Session
 from rlplay.core.run.training import RunSpec
@@ -31,7 +31,6 @@ from rlplay.core.sweep.local import default_workers
 
 MAX_MESSAGES = 400  # updates taken in by one poll: a slow frame never turns into a long one
 MAX_EVALS = 2000  # evaluations kept per run
-CLOSE_TIMEOUT = 0.4  # seconds the workers get to exit before they are terminated
 
 
 @dataclass
@@ -118,14 +117,8 @@ class Race:
         if metrics_dir:
             os.makedirs(metrics_dir, exist_ok=True)
         n = max(1, min(workers or default_workers(), len(specs)))
-        context = multiprocessing.get_context("spawn")  # never fork a process that may hold torch's threads
-        # A UI may have replaced sys.stderr with an object without a real file descriptor, which
-        # multiprocessing hands to the processes it starts: give it the real one meanwhile.
-        stderr, sys.stderr = sys.stderr, sys.__stderr__ or sys.stderr
-        try:
-            self._start(context, n, specs, metrics_dir)
-        finally:
-            sys.stderr = stderr
+        with processes.real_stderr():
+            self._start(processes.spawn_context(), n, specs, metrics_dir)
         self.training = False
         self.closed = False
         self._rate = (time.perf_counter(), 0, 0.0)  # (when, steps then, steps per second)
@@ -229,16 +222,7 @@ class Race:
             return
         self.closed = True
         self._send("close")
-        deadline = time.monotonic() + timeout
-        for process in self._processes:
-            process.join(max(deadline - time.monotonic(), 0))
-        for process in self._processes:
-            if process.is_alive():
-                process.terminate()
-                process.join(0.2)
-            if process.is_alive():
-                process.kill()
-                process.join()
+        processes.stop(self._processes, timeout)
         for pipe in self._pipes:
             pipe.close()
         self._results.cancel_join_thread()

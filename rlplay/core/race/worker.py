@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import time
 from dataclasses import replace
 from typing import Any, Callable
 
 from rlplay.core.errors import DivergenceError
+from rlplay.core.race import processes
 from rlplay.core.run.evaluation import EvalRecord
 from rlplay.core.run.greedy_path import greedy_loop
 from rlplay.core.run.metrics import EpisodeRecord
@@ -154,16 +154,8 @@ class _Run:
 
 def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any, results: Any) -> None:
     """The worker process's main: build its runs (index, spec, metrics file), then obey commands."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the process group; the parent decides
-    try:
-        os.nice(NICE)
-    except OSError:
-        pass
+    processes.quiet(NICE)  # whatever goes wrong is sent, not printed
     results.cancel_join_thread()  # never hang on exit flushing updates nobody will read
-    # The terminal belongs to the parent (a UI draws on it): whatever goes wrong is sent, not printed.
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
     try:
         _work(worker, runs, commands, results)
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the parent says what went wrong

@@ -57,14 +57,7 @@ class Session:
         self.seed = scene.seed if seed is None else int(seed)
         self.env = make_env(scene, discrete_obs=cls.tabular)
         self.step_limit = step_limit(self.env)
-        unwrapped = self.env.unwrapped
-        self.world = World(
-            observation_space=self.env.observation_space,
-            action_space=self.env.action_space,
-            action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
-            model=getattr(unwrapped, "P", None), bounds=scene.box, initial_policy=getattr(unwrapped, "initial_policy", None),
-            legal_actions=getattr(unwrapped, "legal_actions", None),
-        )
+        self.world = World.of_env(self.env, scene.box)
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
         self.agent_seed = int(agent_seed)  # a reloaded agent class starts from the same seed
@@ -372,8 +365,13 @@ class Session:
         self.publish()
         return note
 
+    @property
+    def has_policy_update(self) -> bool:
+        return hasattr(self.agent, "policy_update")
+
     def close(self) -> None:
         self.env.close()
+
     # --- save and load ---------------------------------------------------------------------
     def save(self, path: str, *, best: bool = False) -> None:
         """Write the agent to ``path``; ``best``: the best evaluation's kept state instead, if there is one."""
@@ -395,4 +393,6 @@ class Session:
         ``algo``: another algorithm, started fresh on the saved scene and given the saved state
         (``policy-evaluation`` evaluates the saved agent's greedy policy).
         """
-        return load_session(cls, path, algo)
+        session = load_session(cls, path, algo)
+        session.loaded_from = (path, algo)  # a worker process loads it again from there
+        return session

@@ -41,6 +41,16 @@ class AgentRaised(Exception):
         self.lines = user_first(error)
         super().__init__(f"{call}() raised {type(error).__name__}: {error}" + (f" at {self.lines[0]}" if self.lines else ""))
 
+    def __reduce__(self) -> tuple:  # to the UI from a worker process: the user's exception by its name and text
+        return _arrived, (self.call, type(self.error).__name__, str(self.error), self.transition, self.lines, str(self))
+
+
+def _arrived(call: str, name: str, text: str, transition: Transition | None, lines: list[str], message: str) -> AgentRaised:
+    raised = AgentRaised.__new__(AgentRaised)
+    Exception.__init__(raised, message)
+    raised.call, raised.error, raised.transition, raised.lines = call, type(name, (Exception,), {})(text), transition, lines
+    return raised
+
 
 def user_first(error: BaseException) -> list[str]:
     """The traceback as lines, the deepest frame outside rlplay (the user's file and line) first."""

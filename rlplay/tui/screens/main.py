@@ -24,6 +24,7 @@ from rlplay.core import agents
 from rlplay.core.envs.gridworld import GridWorld
 from rlplay.core.envs.labels import action_names, state_labeller
 from rlplay.core.params import specs
+from rlplay.core.run.watch import Watched
 from rlplay.core.world.scenes import bundled_names
 from rlplay.tui.controls import AppControls
 from rlplay.tui.human_play import HumanPlay, draw_path, toggle_play
@@ -139,7 +140,7 @@ class MainScreen(CommandScreen):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         # The policy-update key exists only where there is a policy to update: in the footer too.
         if action == "policy_update":
-            return hasattr(self.rl_app.engine.session.agent, "policy_update")
+            return self.rl_app.engine.session.has_policy_update
         return self.play is None or action in ("human_mode", "greedy_path")  # playing: the keys are the world's
 
     def on_key(self, event: Any) -> None:
@@ -224,13 +225,7 @@ class MainScreen(CommandScreen):
         if n_states is None or (grids and around is None):
             self.session.watch = None  # everything is on screen (or not a table at all)
             return
-
-        def watched(obs: Any) -> np.ndarray:
-            # The table's rows around the current state (it keeps that one centred), and the grid's window.
-            near = np.arange(max(int(obs) - rows, 0), min(int(obs) + rows + 1, n_states))
-            return near if around is None else np.concatenate((around(obs), near))
-
-        self.session.watch = watched
+        self.session.watch = Watched(rows, n_states, around)
 
     # --- actions ---------------------------------------------------------------------------
     def _acted(self) -> None:

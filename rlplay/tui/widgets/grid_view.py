@@ -28,6 +28,7 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from rlplay.core.envs.gridworld import GridWorld
+from rlplay.core.run.watch import GridWindow, window
 from rlplay.tui.widgets.grid_cells import (
     AGENT,
     ARROW,
@@ -54,11 +55,6 @@ from rlplay.tui.widgets.theme_colours import GridColours, grid_colours
 NUMBER_WIDTH = 7  # a cell with its value written on it: "-14.00" and a space
 OPTIMUM_MODES = ("off", "marks", "V*", "V − V*")  # what `o` cycles through
 MIN_ROWS = 3
-
-
-def window(centre: int, shown: int, size: int) -> int:
-    """The first of ``shown`` rows (or columns) out of ``size``, centred on ``centre`` where it can be."""
-    return min(max(centre - shown // 2, 0), max(size - shown, 0))
 
 
 class GridView(Widget):
@@ -148,20 +144,10 @@ class GridView(Widget):
         r, c = divmod(int(state), self.env.ncols)
         return window(r, shown[0], self.env.nrows), window(c, shown[1], self.env.ncols)
 
-    def watched(self) -> Callable[[Any], np.ndarray] | None:
+    def watched(self) -> GridWindow | None:
         """For the session: obs -> the states on screen when the agent is there (None: all of them)."""
         shown = self.shown()
-        nrows, ncols = self.env.nrows, self.env.ncols
-        if shown == (nrows, ncols):
-            return None
-        origin = self._origin_for
-
-        def states(obs: Any) -> np.ndarray:
-            top, left = origin(obs, shown)
-            rows = np.arange(top, top + shown[0])[:, None] * ncols
-            return (rows + np.arange(left, left + shown[1])[None, :]).ravel()
-
-        return states
+        return None if shown == (self.env.nrows, self.env.ncols) else GridWindow(shown, self.env.nrows, self.env.ncols)
 
     def set_optimum(self, optimum: Any, report: Any) -> None:
         """The world's optimum (rlplay.core.optimum.Optimum) and the policy's report, or None."""

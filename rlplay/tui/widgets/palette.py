@@ -6,6 +6,8 @@ import numpy as np
 from rich.color import Color
 from rich.style import Style
 
+from rlplay.core.numbers import fmt  # noqa: F401 - the widgets' number format
+
 # Low values red, middle dark, high values green: reads on dark and light themes alike.
 _LOW = (150, 40, 40)
 _MID = (45, 45, 60)
@@ -45,16 +47,3 @@ def value_colours(values: np.ndarray, low: float, high: float, scale: Scale = DE
 def scale_styles(low: float, high: float, n: int, scale: Scale = DEFAULT_SCALE) -> list[Style]:
     """``n`` background styles from low to high, for a legend bar."""
     return [Style(bgcolor=value_colour(low + (high - low) * i / max(n - 1, 1), low, high, scale)) for i in range(n)]
-
-
-def fmt(x: float | None, width: int = 0) -> str:
-    """A number, short: 3 significant figures for small values, none wasted for large ones."""
-    if x is None:
-        return "–".rjust(width)
-    if abs(x) >= 1000 or x == int(x) and abs(x) >= 10:
-        text = f"{x:.0f}"
-    elif abs(x) >= 100:
-        text = f"{x:.1f}"
-    else:
-        text = f"{x:.3g}" if abs(x) < 1e-3 and x != 0 else f"{x:.2f}"
-    return text.rjust(width)

@@ -10,7 +10,7 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from rlplay.tui.saving import describe, saved_eval
+from rlplay.core.run.keep_best import describe, saved_eval
 from rlplay.tui.widgets.palette import fmt
 
 BADGE_WIDTH = 11  # " ▶ running ": on a wide bar the second line starts under the first one's fields

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING
 
-from rlplay.tui.widgets.palette import fmt
+from rlplay.core.numbers import fmt
 
 if TYPE_CHECKING:
     from rlplay.core.run.evaluation import EvalRecord
@@ -42,7 +42,7 @@ def describe(saved: "EvalRecord | None", best: "EvalRecord | None") -> str:
     return f"{what} ({fmt(saved.mean)} at {saved.steps:,})"
 
 
-# --- jobs: these touch the session, so they run on the engine thread only ------------------
+# --- commands: these touch the session, so they run where it trains only ---------------------
 def save_agent(session: "Session", path: str) -> str:
     """Save what the status bar says ``s`` saves; returns the note saying what was saved."""
     evals = session.evaluations

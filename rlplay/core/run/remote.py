@@ -1,0 +1,285 @@
+"""The UI side of the playground's worker process (:mod:`rlplay.core.run.worker`).
+
+:class:`ProcessEngine` has the thread engine's API (submit, pause, training, busy, close, ...), so
+the app drives either one the same way; its :meth:`loop` (the app's engine thread) only takes in
+what the worker sends. :class:`SessionProxy` stands in for the session: the snapshot, and what
+never changes while a session lives (scene, algorithm, seed, a drawing-only env and its world).
+Settings are checked here at once, as the session checks them, then applied there.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import os
+import threading
+from typing import Any, Callable
+
+from rlplay.core.errors import RlplayError
+from rlplay.core.race import processes
+from rlplay.core.run.jobs import Commands, Job
+from rlplay.core.run.session import Session
+from rlplay.core.run.worker import serve, session_info
+
+LOST = "the worker process ended (exit code {code}): r resets the agent, q quits"
+
+
+class SessionProxy:
+    """A session as the UI sees it, the real one training in the worker."""
+
+    def __init__(self, info: dict[str, Any], send: Callable[..., None]) -> None:
+        self.key = info["key"]  # the worker's name for the session: its snapshots carry it
+        self.scene, self.algo, self.seed, self.params = info["scene"], info["algo"], info["seed"], info["params"]
+        self.has_policy_update: bool = info["has_policy_update"]
+        self.snapshot = info["snapshot"]
+        self.failed: bool | None = None  # the agent's code raised in a step still to retry
+        self._config = info["config"]
+        self._send = send
+        self._env: Any = None
+        self._world: Any = None
+        self._watch: Any = None
+        self._report = False
+
+    # --- drawn from, never stepped --------------------------------------------------------
+    @property
+    def env(self) -> Any:
+        if self._env is None:
+            from rlplay.core import agents
+            from rlplay.core.envs import make_env
+
+            self._env = make_env(self.scene, discrete_obs=agents.agent_class(self.algo).tabular)
+        return self._env
+
+    @property
+    def world(self) -> Any:
+        if self._world is None:
+            from rlplay.core.agents.base import World
+
+            self._world = World.of_env(self.env, self.scene.box)
+        return self._world
+
+    @property
+    def step_limit(self) -> int | None:
+        from rlplay.core.envs import step_limit
+
+        return step_limit(self.env)
+
+    @property
+    def gamma(self) -> float:
+        return float(self.snapshot.hyperparameters.get("gamma", 1.0))
+
+    # --- told to the worker ---------------------------------------------------------------
+    @property
+    def watch(self) -> Any:
+        return self._watch
+
+    @watch.setter
+    def watch(self, watched: Any) -> None:  # a picklable obs -> states (rlplay.core.run.watch)
+        self._watch = watched
+        self._send("watch", watched)
+
+    @property
+    def report_optimum(self) -> bool:
+        return self._report
+
+    @report_optimum.setter
+    def report_optimum(self, on: bool) -> None:
+        if on != self._report:
+            self._report = on
+            self._send("report_optimum", on)
+
+    def set_hyperparameter(self, name: str, value: Any) -> Any:
+        """Checked now (HyperparameterError), as Session.set_hyperparameter checks; applied in the worker."""
+        from rlplay.core import agents
+        from rlplay.core.params import with_value
+
+        config = self._config if self._config is not None else agents.make_config(self.algo, self.params)
+        self._config = with_value(config, name, value, running=True)
+        value = getattr(self._config, name)
+        self._send("set", name, value)
+        return value
+
+    def close(self) -> None:
+        if self._env is not None:
+            self._env.close()
+
+
+class _Search:
+    """The worker's optimum search, as the status bar asks about it."""
+
+    busy = False
+
+
+def recipe_of(session: Session) -> tuple:
+    """How the worker builds ``session`` again, exactly: from its file, or from its scene and settings."""
+    loaded = getattr(session, "loaded_from", None)
+    return ("load", *loaded) if loaded else ("new", session.scene, session.algo, dict(session.params), session.seed)
+
+
+class ProcessEngine(Commands):
+    def __init__(self, session: Session, *, on_error: Callable[[Job, BaseException], None],
+                 on_session: Callable[[Any, Job], None], on_done: Callable[[Job], None]) -> None:
+        self._on_error, self._on_session, self._on_done = on_error, on_session, on_done
+        self._closed = threading.Event()
+        self.finished = threading.Event()
+        self.thread: threading.Thread | None = None
+        self.optimum_search = _Search()
+        self._tickets = itertools.count(1)
+        self._seq = 0
+        self._trusted_from = 0  # the worker's word on training counts once it has seen this command
+        self._jobs: dict[int, Job] = {}
+        self._training = self._worker_busy = False
+        self._optimum: Any = None
+        self._synced: dict[Any, threading.Event] = {}
+        self._send_lock = threading.Lock()
+        self.session = SessionProxy(session_info(session), self._send)  # the first frame, while the worker starts
+        recipe = recipe_of(session)
+        session.close()
+        self._start(recipe)
+
+    def _start(self, recipe: tuple) -> None:
+        parent, child = processes.spawn_context().Pipe()
+        self.process = processes.start(serve, (recipe, child, os.getpid()), "rlplay-worker")
+        child.close()
+        self._conn, self._alive, self._expect_first = parent, True, True
+
+    def _send(self, *message: Any) -> int:
+        with self._send_lock:
+            self._seq += 1
+            if self._alive:
+                try:
+                    self._conn.send((message[0], self._seq, *message[1:]))
+                except (BrokenPipeError, OSError):
+                    pass  # the reader sees it gone and says so
+            return self._seq
+
+    # --- asked for by the UI thread --------------------------------------------------------
+    def submit(self, job: Job) -> Job:
+        if not self._alive:
+            if job.command != "build":
+                job.failed = True
+                self._on_error(job, RlplayError(LOST.format(code=self.process.exitcode)))
+                return job
+            s = self.session
+            self._start(("new", s.scene, s.algo, dict(s.params), s.seed))
+        job.ticket = next(self._tickets)
+        self._jobs[job.ticket] = job
+        seq = self._send("job", job.ticket, job.kind, job.rate, job.command, job.args, job.label)
+        if job.kind == "train":
+            self._training, self._trusted_from = True, seq
+        return job
+
+    def pause(self) -> None:
+        self._training, self._trusted_from = False, self._send("pause")
+
+    def find_optimum(self, gamma: float | None = None) -> None:
+        self._send("optimum", gamma)
+
+    @property
+    def training(self) -> bool:
+        return self._training
+
+    @property
+    def closing(self) -> bool:
+        return self._closed.is_set()
+
+    @property
+    def busy(self) -> bool:
+        return bool(self._jobs) or self._worker_busy
+
+    def wait_idle(self, timeout: float = 60.0) -> None:
+        """Block until the worker has done every job asked for and its snapshot is here (tests, benchmarks)."""
+        token = next(self._tickets)
+        event = self._synced[token] = threading.Event()
+        self._send("sync", token)
+        while self._alive and not event.wait(0.05) and timeout > 0:
+            timeout -= 0.05
+
+    def close(self, timeout: float = processes.CLOSE_TIMEOUT) -> None:
+        """Stop the worker: asked first, ended after ``timeout`` (at most the race's); none is left running."""
+        if self._closed.is_set():
+            return
+        self._closed.set()
+        self._send("close")
+        processes.stop([self.process], min(timeout, processes.CLOSE_TIMEOUT))
+        self._alive = False
+        self._conn.close()
+        self.session.close()
+
+    # --- the app's engine thread: what the worker sends ----------------------------------
+    def loop(self, cancelled: Callable[[], bool]) -> None:
+        self.thread = threading.current_thread()
+        try:
+            while not self._closed.is_set() and not cancelled():
+                conn = self._conn
+                try:
+                    if not self._alive or not conn.poll(0.05):
+                        self._closed.wait(0.05) if not self._alive else None
+                        continue
+                    message = conn.recv()
+                except (EOFError, OSError):
+                    if conn is self._conn and not self._closed.is_set():
+                        self._lost()
+                    continue
+                self._take(message)
+        finally:
+            self.finished.set()
+
+    def _lost(self) -> None:
+        self._alive = self._training = self._worker_busy = False
+        self.process.join(1.0)
+        jobs, self._jobs = list(self._jobs.values()), {}
+        for job in jobs:
+            job.failed = True
+        for event in self._synced.values():
+            event.set()
+        self._on_error(Job("train"), RlplayError(LOST.format(code=self.process.exitcode)))
+
+    def _take(self, message: tuple) -> None:
+        kind = message[0]
+        if kind == "snap":
+            self._update(*message[1:])
+        elif kind == "done":
+            _, ticket, failed, note, *rest = message
+            self._update(*rest)
+            job = self._jobs.pop(ticket, None)
+            if job is not None:
+                job.failed, job.result = failed, note
+                self._on_done(job)
+        elif kind == "session":
+            _, ticket, info = message
+            if self._expect_first and ticket == 0:  # the session this engine was made with: drawn already
+                self._expect_first = False
+                self.session.key = info["key"]
+                return
+            self._expect_first = False
+            old, self.session = self.session, SessionProxy(info, self._send)
+            self._optimum = None
+            old.close()
+            self._on_session(self.session, self._jobs.get(ticket) or Job("call"))
+        elif kind == "error":
+            _, ticket, error = message
+            job = self._jobs.get(ticket) or Job("train")
+            job.failed = True
+            self._on_error(job, error)
+        elif kind == "synced":
+            _, token, *rest = message
+            self._update(*rest)
+            event = self._synced.pop(token, None)
+            if event is not None:
+                event.set()
+
+    def _update(self, state: dict[str, Any], snap: Any, same_optimum: bool) -> None:
+        session = self.session
+        if state["key"] != session.key:  # the session being replaced, or its successor not announced yet
+            return
+        if same_optimum:
+            snap = dataclasses.replace(snap, optimum=self._optimum)
+        else:
+            self._optimum = snap.optimum
+        session.failed = state["failed"] or None
+        self.optimum_search.busy = state["searching"]
+        self._worker_busy = state["busy"]
+        if state["seq"] >= self._trusted_from:
+            self._training = state["training"]
+        session.snapshot = snap

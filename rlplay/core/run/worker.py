@@ -1,0 +1,160 @@
+"""The playground's worker process: its one session trains here, the UI process only draws.
+
+A race of one: started, set up and stopped as a race's workers are (:mod:`rlplay.core.race.processes`).
+Inside, the same :class:`~rlplay.core.run.jobs.Engine` runs the same jobs and named commands
+(:mod:`rlplay.core.run.commands`) in the same order as it does in the app's thread, so the
+metrics are the same byte for byte. The main thread reads commands from the pipe and sends the
+session's snapshot at most 30 times a second (the session copies only the watched states); a
+finished job is sent at once with the snapshot it left, so a hand step is seen without waiting.
+
+Messages to the parent: ``("snap", state, snapshot)``, ``("done", ticket, failed, note, state,
+snapshot)``, ``("session", ticket, info)``, ``("error", ticket, exception)``, ``("synced", token)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import pickle
+import threading
+from typing import Any
+
+from rlplay.core.errors import RlplayError
+from rlplay.core.race import processes
+from rlplay.core.run.jobs import Engine, Job
+from rlplay.core.run.session import Session
+
+PUBLISH_PERIOD = 1 / 30  # seconds between two snapshots sent while the session changes
+
+
+def build(recipe: tuple) -> Session:
+    """``("new", scene, algo, params, seed)`` or ``("load", path, algo)``."""
+    if recipe[0] == "load":
+        return Session.load(recipe[1], algo=recipe[2])
+    _, scene, algo, params, seed = recipe
+    return Session(scene, algo, params, seed)
+
+
+def session_info(session: Session) -> dict[str, Any]:
+    """What a UI needs of a session besides its snapshots (rlplay.core.run.remote.SessionProxy)."""
+    config = session.agent.config
+    try:
+        pickle.dumps(config)
+    except Exception:  # a file agent's Config the parent cannot import by name: it checks by algorithm
+        config = None
+    return {"key": id(session), "scene": session.scene, "algo": session.algo, "seed": session.seed, "params": dict(session.params),
+            "config": config, "has_policy_update": session.has_policy_update, "snapshot": session.snapshot}
+
+
+def portable(exc: BaseException) -> BaseException:
+    """``exc`` if it pickles, else a one-line RlplayError that says the same."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        return RlplayError(f"{type(exc).__name__}: {exc}")
+
+
+class _Outbox:
+    """The pipe to the parent, for two threads; the optimum (big, rare) is sent only when it changes."""
+
+    def __init__(self, conn: Any, engine_of: Any) -> None:
+        self.conn, self.engine_of = conn, engine_of
+        self.lock = threading.Lock()
+        self.sent_optimum: Any = None
+        self.seq = 0  # the last command taken in: the parent trusts our "training" from then on
+        self.version = -1
+
+    def state(self, session: Session) -> dict[str, Any]:
+        """``key``: which session the snapshot beside it is of (a new one may be built meanwhile)."""
+        engine = self.engine_of()
+        return {"key": id(session), "seq": self.seq, "training": engine.training, "busy": engine.busy,
+                "failed": session.failed is not None, "searching": engine.optimum_search.busy}
+
+    def snapshot(self, session: Session) -> Any:
+        snap = session.snapshot
+        self.version = snap.version
+        if snap.optimum is not None and snap.optimum is self.sent_optimum:
+            return dataclasses.replace(snap, optimum=None), True
+        self.sent_optimum = snap.optimum
+        return snap, False
+
+    def new_session(self, session: Session, ticket: int) -> None:
+        with self.lock:
+            self.sent_optimum = None  # the parent forgets the old one's
+        self.send("session", ticket, session_info(session))
+
+    def send(self, kind: str, *payload: Any, with_snapshot: bool = False) -> None:
+        with self.lock:
+            session = self.engine_of().session
+            extra = (self.state(session), *self.snapshot(session)) if with_snapshot else ()
+            try:
+                self.conn.send((kind, *payload, *extra))
+            except (BrokenPipeError, OSError, EOFError):
+                os._exit(0)  # the parent is gone: nobody to train for
+
+
+def serve(recipe: tuple, conn: Any, parent: int) -> None:
+    """The worker's main: build the session from ``recipe``, then obey the parent (pid ``parent``)."""
+    processes.quiet(0)  # not niced: the one trainer, measured against headless training
+    try:
+        _serve(recipe, conn, parent)
+    except Exception as exc:  # noqa: BLE001 - reported, not raised: the parent says what went wrong
+        try:
+            conn.send(("error", 0, portable(exc)))
+        except Exception:
+            pass
+    os._exit(0)  # nothing to tidy: quitting never waits on the interpreter's teardown
+
+
+def _serve(recipe: tuple, conn: Any, parent: int) -> None:
+    engine: Engine
+    out = _Outbox(conn, lambda: engine)
+    engine = Engine(build(recipe),
+                    on_error=lambda job, exc: out.send("error", job.ticket, portable(exc)),
+                    on_session=lambda s, job: out.new_session(s, job.ticket),
+                    on_done=lambda job: out.send("done", job.ticket, job.failed,
+                                                 job.result if isinstance(job.result, str) else None, with_snapshot=True))
+    out.new_session(engine.session, 0)
+    threading.Thread(target=engine.loop, args=(lambda: False,), daemon=True, name="rlplay-engine").start()
+    last_state: Any = None
+    while os.getppid() == parent:  # the parent gone (killed): so is this worker
+        if conn.poll(PUBLISH_PERIOD):
+            try:
+                message = conn.recv()
+            except (EOFError, OSError):
+                return
+            kind, seq, *args = message
+            out.seq = seq
+            if kind == "close":
+                return
+            _obey(engine, out, kind, args)
+        state = out.state(engine.session)
+        if engine.session.snapshot.version != out.version or state != last_state:
+            last_state = state
+            out.send("snap", with_snapshot=True)
+
+
+def _obey(engine: Engine, out: _Outbox, kind: str, args: list) -> None:
+    session = engine.session
+    if kind == "job":
+        ticket, job_kind, rate, command, job_args, label = args
+        engine.submit(Job(job_kind, rate=rate, command=command, args=tuple(job_args), label=label, ticket=ticket))
+    elif kind == "pause":
+        engine.pause()
+    elif kind == "set":
+        try:
+            session.set_hyperparameter(*args)
+        except Exception as exc:  # checked in the UI first: only a race with another change gets here
+            out.send("error", 0, portable(exc))
+    elif kind == "watch":
+        session.watch = args[0]
+    elif kind == "report_optimum":
+        session.report_optimum = args[0]
+    elif kind == "optimum":
+        engine.find_optimum(args[0])
+    elif kind == "sync":
+        def synced(token: Any = args[0]) -> None:
+            engine.wait_idle()
+            out.send("synced", token, with_snapshot=True)
+        threading.Thread(target=synced, daemon=True).start()
