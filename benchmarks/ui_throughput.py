@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import multiprocessing
 import os
 import queue
 import resource
@@ -49,8 +50,8 @@ from rlplay.tui.app import RlplayApp
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
 
-def rss_mb() -> float:
-    with open("/proc/self/statm") as fh:
+def rss_mb(pid: int | str = "self") -> float:
+    with open(f"/proc/{pid}/statm") as fh:
         return int(fh.read().split()[1]) * PAGE / 2**20
 
 
@@ -109,21 +110,25 @@ class Driver:
         return screen.last_action_at - self.sent[n]
 
 
-async def in_app(scene: str | Scene, algo: str, seconds: float) -> dict[str, float]:
-    app = RlplayApp(Session(_scene(scene), algo=algo, seed=0))
+def steps_of(app: RlplayApp) -> int:
+    return app.session.snapshot.steps  # the thread engine's session or the worker's, as last published
+
+
+async def in_app(scene: str | Scene, algo: str, seconds: float, worker: bool = False) -> dict[str, float]:
+    app = RlplayApp(Session(_scene(scene), algo=algo, seed=0), worker=worker)
     async with app.run_test(size=(120, 36)) as pilot:
         await pilot.pause()
         screen = app.main
         driver = Driver(app)  # started before training: starting a thread waits on the GIL
         app.toggle_training()
-        while app.session.total_steps == 0:
+        while steps_of(app) == 0:
             await asyncio.sleep(0.005)
         # Throughput first, with the app left alone as a person watching it would: the latency
         # probe below polls every millisecond, which would itself take GIL time from the trainer.
-        start_steps, t0 = app.session.total_steps, time.perf_counter()
+        start_steps, t0 = steps_of(app), time.perf_counter()
         screen.redraws.clear()
         await asyncio.sleep(seconds)
-        steps = app.session.total_steps - start_steps
+        steps = steps_of(app) - start_steps
         elapsed = time.perf_counter() - t0
         marks = list(screen.redraws)
         intervals = [b - a for a, b in zip(marks, marks[1:])]
@@ -131,31 +136,47 @@ async def in_app(scene: str | Scene, algo: str, seconds: float) -> dict[str, flo
         for _ in range(8):
             await asyncio.sleep(0.25)
             latencies.append(await driver.press("v", "v"))  # toggle values: a real binding, cheap
+        screens = []  # a hand step: key posted until the screen drew the new step
+        app.pause()
+        for _ in range(5):
+            await asyncio.sleep(0.25)
+            before = steps_of(app)
+            driver.keys.put(("n", "n"))
+            t0 = time.perf_counter()
+            while not (steps_of(app) > before and screen._version == app.session.snapshot.version):
+                await asyncio.sleep(0.001)
+            screens.append(time.perf_counter() - t0)
+        app.toggle_training()
+        await asyncio.sleep(0.5)  # flat out again (DQN: in a gradient round) when q comes
         quit_t0 = time.perf_counter()
         driver.keys.put(("q", "q"))
-        while not app.engine.finished.is_set():
+        worker_process = getattr(app.engine, "process", None)
+        while not app.engine.finished.is_set() or (worker_process is not None and worker_process.is_alive()):
             await asyncio.sleep(0.001)
         quit_s = time.perf_counter() - quit_t0
         driver.close()
     return {"steps_per_second": steps / elapsed, "p95_redraw_ms": 1000 * percentile(intervals, 0.95),
             "redraws_per_second": len(marks) / elapsed, "key_ms": 1000 * statistics.median(latencies),
-            "key_max_ms": 1000 * max(latencies), "quit_ms": 1000 * quit_s}
+            "key_max_ms": 1000 * max(latencies), "step_ms": 1000 * statistics.median(screens), "quit_ms": 1000 * quit_s}
 
 
-async def long_run(scene: str, algo: str, steps: int) -> dict[str, float]:
-    app = RlplayApp(Session(load_scene(scene), algo=algo, seed=0))
+async def long_run(scene: str, algo: str, steps: int, worker: bool = False) -> dict[str, float]:
+    """RSS of the app's process and, with ``worker``, of its worker process too (together)."""
+    app = RlplayApp(Session(load_scene(scene), algo=algo, seed=0), worker=worker)
     samples = []
     async with app.run_test(size=(120, 36)) as pilot:
         await pilot.pause()
-        before = rss_mb()
+        await app.settle()
+        both = lambda: rss_mb() + (rss_mb(app.engine.process.pid) if worker else 0)  # noqa: E731
+        before = both()
         app.toggle_training()
         t0 = time.perf_counter()
-        while app.session.total_steps < steps:
+        while steps_of(app) < steps:
             await asyncio.sleep(0.5)
-            samples.append(rss_mb())
+            samples.append(both())
         app.pause()
         elapsed = time.perf_counter() - t0
-        episodes = app.session.stats.episodes
+        episodes = app.session.snapshot.episodes
     return {"rss_before_mb": before, "rss_peak_mb": max(samples), "rss_end_mb": samples[-1],
             "seconds": elapsed, "episodes": episodes}
 
@@ -233,24 +254,38 @@ def spread(values: list[float]) -> str:
     return f"{100 * (max(values) - min(values)) / med:.0f}%" if med else "-"
 
 
-def big_worlds(sizes: list[int], seconds: float, repeats: int, verbose: bool) -> None:
+ENGINES = {"thread": False, "worker": True}  # the app's engine: a thread beside the UI (main's), the worker process
+
+
+def big_worlds(sizes: list[int], seconds: float, repeats: int, verbose: bool, engines: list[str]) -> None:
     """The playground against headless on generated open mazes, interleaved, each size in turn."""
     print(f"\nbig worlds: open mazes (15% walls), q-learning flat out, 120x36 terminal; medians of {repeats} runs of {seconds:g} s")
-    print(f"  {'size':>9} {'headless':>12} {'playground':>12} {'ratio':>6}  {'p95 redraw':>10}  headless spread / ratio range")
+    print(f"  {'size':>9} {'engine':>7} {'headless':>12} {'playground':>12} {'ratio':>6}  {'p95 redraw':>10}  headless spread / ratio range")
     for size in sizes:
         scene = open_maze_scene(size)
-        ref, app, ratios, p95 = [], [], [], []
+        ref: list[float] = []
+        app: dict[str, list[float]] = {e: [] for e in engines}
+        ratios: dict[str, list[float]] = {e: [] for e in engines}
+        p95: dict[str, list[float]] = {e: [] for e in engines}
         for _ in range(repeats):
             ref.append(headless(scene, "q-learning", seconds))
-            run = asyncio.run(in_app(scene, "q-learning", seconds))
-            app.append(run["steps_per_second"])
-            p95.append(run["p95_redraw_ms"])
-            ratios.append(app[-1] / ref[-1])
-            if verbose:
-                print(f"    run: headless {ref[-1]:,.0f}/s, playground {app[-1]:,.0f}/s, ratio {ratios[-1]:.2f}")
-        print(f"  {f'{size}x{size}':>9} {statistics.median(ref):>12,.0f} {statistics.median(app):>12,.0f} "
-              f"{statistics.median(ratios):>6.2f}  {statistics.median(p95):>8.0f} ms  "
-              f"{spread(ref)} / {min(ratios):.2f}-{max(ratios):.2f}  (target >= 0.80)")
+            for engine in engines:
+                run = asyncio.run(in_app(scene, "q-learning", seconds, ENGINES[engine]))
+                app[engine].append(run["steps_per_second"])
+                p95[engine].append(run["p95_redraw_ms"])
+                ratios[engine].append(app[engine][-1] / ref[-1])
+                if verbose:
+                    print(f"    run: headless {ref[-1]:,.0f}/s, {engine} {app[engine][-1]:,.0f}/s, ratio {ratios[engine][-1]:.2f}")
+        for engine in engines:
+            print(f"  {f'{size}x{size}':>9} {engine:>7} {statistics.median(ref):>12,.0f} {statistics.median(app[engine]):>12,.0f} "
+                  f"{statistics.median(ratios[engine]):>6.2f}  {statistics.median(p95[engine]):>8.0f} ms  "
+                  f"{spread(ref)} / {min(ratios[engine]):.2f}-{max(ratios[engine]):.2f}  (target >= 0.95)")
+
+
+def hog() -> None:
+    """Another job holding a core."""
+    while True:
+        pass
 
 
 def main() -> None:
@@ -264,6 +299,9 @@ def main() -> None:
     p.add_argument("--first-frame-only", action="store_true", help="measure only the start-up")
     p.add_argument("--first-frame-repeats", type=int, default=9)
     p.add_argument("--before", metavar="DIR", help="also time the rlplay package in DIR (see above)")
+    p.add_argument("--engines", default="thread,worker", help="the app's engines to measure: thread (main's), worker")
+    p.add_argument("--hog", action="store_true", help="a busy process holds a core throughout")
+    p.add_argument("--no-first-frame", action="store_true", help="skip the start-up case")
     args = p.parse_args()
     has_tmux = shutil.which("tmux") and os.path.exists(os.path.join(os.path.dirname(sys.executable), "rlplay"))
     if args.first_frame_only:
@@ -271,38 +309,58 @@ def main() -> None:
             report_first_frame(first_frame(args.first_frame_repeats, args.before))
         return
 
+    engines = args.engines.split(",")
+    hogging = None
+    if args.hog:
+        hogging = multiprocessing.get_context("spawn").Process(target=hog, daemon=True)
+        hogging.start()
+        print("a CPU hog holds a core throughout (another job on the machine)")
+    try:
+        measure(args, engines)
+    finally:
+        if hogging is not None:
+            hogging.kill()
+    if has_tmux and not args.no_first_frame:
+        report_first_frame(first_frame(args.first_frame_repeats, args.before))
+
+
+def measure(args: argparse.Namespace, engines: list[str]) -> None:
     sizes = [int(n) for n in args.sizes.split(",") if n]
     if sizes:
-        big_worlds(sizes, args.seconds, args.repeats, args.verbose)
+        big_worlds(sizes, args.seconds, args.repeats, args.verbose, engines)
     if args.only_sizes:
         return
-    if args.long_steps:
-        mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps))
-        print(f"\nmemory, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, {mem['seconds']:.0f} s):")
-        print(f"  RSS before {mem['rss_before_mb']:.0f} MiB, peak {mem['rss_peak_mb']:.0f} MiB, end {mem['rss_end_mb']:.0f} MiB"
-              f"  (process peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB)")
+    for engine in engines if args.long_steps else ():
+        mem = asyncio.run(long_run("cliff", "q-learning", args.long_steps, ENGINES[engine]))
+        print(f"\nmemory, {engine} engine, {args.long_steps:,} tabular steps in the app ({mem['episodes']:,} episodes, "
+              f"{mem['seconds']:.0f} s; with the worker: both processes):")
+        print(f"  RSS before {mem['rss_before_mb']:.0f} MiB, peak {mem['rss_peak_mb']:.0f} MiB, end {mem['rss_end_mb']:.0f} MiB")
     cases = [("cliff", "q-learning")]
     if "dqn" in agents.ALGORITHMS:
         cases.append(("cartpole", "dqn"))
     else:
         print("dqn: not installed in this build; only the tabular case runs")
     for scene, algo in cases:
-        ref, runs = [], []
+        ref: list[float] = []
+        runs: dict[str, list[dict[str, float]]] = {e: [] for e in engines}
         for _ in range(args.repeats):
             ref.append(headless(scene, algo, args.seconds))
-            runs.append(asyncio.run(in_app(scene, algo, args.seconds)))
-            if args.verbose:
-                print(f"  run: headless {ref[-1]:,.0f}/s, " + ", ".join(f"{k} {v:,.1f}" for k, v in runs[-1].items()))
-        med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
+            for engine in engines:
+                runs[engine].append(asyncio.run(in_app(scene, algo, args.seconds, ENGINES[engine])))
+                if args.verbose:
+                    print(f"  run: headless {ref[-1]:,.0f}/s, {engine} " + ", ".join(f"{k} {v:,.1f}" for k, v in runs[engine][-1].items()))
         headless_sps = statistics.median(ref)
-        print(f"\n{scene} / {algo}: medians of {args.repeats} runs of {args.seconds:g} s")
-        print(f"  headless (as rlplay train) {headless_sps:>10,.0f} steps/s")
-        print(f"  in the app                 {med['steps_per_second']:>10,.0f} steps/s   ratio {med['steps_per_second'] / headless_sps:.2f} (target >= 0.70)")
-        print(f"  redraws                    {med['redraws_per_second']:>10.1f} /s       p95 interval {med['p95_redraw_ms']:.0f} ms")
-        print(f"  key press -> action        {med['key_ms']:>10.1f} ms (median; worst {med['key_max_ms']:.1f} ms; target < 100 ms)")
-        print(f"  q -> training stopped      {med['quit_ms']:>10.1f} ms")
-    if has_tmux:
-        report_first_frame(first_frame(args.first_frame_repeats, args.before))
+        print(f"\n{scene} / {algo}: medians of {args.repeats} runs of {args.seconds:g} s; headless (as rlplay train) "
+              f"{headless_sps:,.0f} steps/s, spread {spread(ref)}")
+        print(f"  {'engine':>7} {'steps/s':>10} {'ratio':>6} {'redraws/s':>9} {'p95 redraw':>10} {'key->action':>11} "
+              f"{'n->screen':>9} {'q->all gone':>11}")
+        for engine in engines:
+            med = {k: statistics.median(r[k] for r in runs[engine]) for k in runs[engine][0]}
+            print(f"  {engine:>7} {med['steps_per_second']:>10,.0f} {med['steps_per_second'] / headless_sps:>6.2f} "
+                  f"{med['redraws_per_second']:>9.1f} {med['p95_redraw_ms']:>7.0f} ms {med['key_ms']:>8.1f} ms "
+                  f"{med['step_ms']:>6.1f} ms {med['quit_ms']:>8.1f} ms")
+        print("  targets: ratio >= 0.95, p95 redraw <= 100 ms, key -> screen <= 50 ms, q -> every process gone <= 500 ms")
+
 
 if __name__ == "__main__":
     main()

@@ -21,6 +21,7 @@ from rlplay.core.run.jobs import Commands, Job
 from rlplay.core.run.session import Session
 from rlplay.core.run.worker import serve, session_info
 
+QUIT_WAIT = 0.1  # seconds the worker gets to end by itself; then it is ended (it holds nothing to save)
 LOST = "the worker process ended (exit code {code}): r resets the agent, q quits"
 
 
@@ -196,12 +197,12 @@ class ProcessEngine(Commands):
             timeout -= 0.05
 
     def close(self, timeout: float = processes.CLOSE_TIMEOUT) -> None:
-        """Stop the worker: asked first, ended after ``timeout`` (at most the race's); none is left running."""
+        """Stop the worker: asked first, ended after ``timeout`` (at most QUIT_WAIT); none is left running."""
         if self._closed.is_set():
             return
         self._closed.set()
         self._send("close")
-        processes.stop([self.process], min(timeout, processes.CLOSE_TIMEOUT))
+        processes.stop([self.process], min(timeout, QUIT_WAIT))
         self._alive = False
         self._conn.close()
         self.session.close()

@@ -1,0 +1,112 @@
+"""The playground's session in a worker process (RlplayApp(worker=True), what `rlplay play` runs):
+hand steps, the inspector, training byte for byte as `rlplay train`, a killed worker, quitting."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+from proc_support import children
+from tui_support import grid_scene, sync, wait_for
+
+from rlplay.core.run.session import Session
+from rlplay.core.world.scenes import load_scene
+from rlplay.tui.app import RlplayApp
+from rlplay.tui.widgets.inspector import StepInspector
+
+SIZE = (120, 36)
+
+
+def worker_app(scene, **kwargs) -> RlplayApp:
+    scene = load_scene(scene) if isinstance(scene, str) else scene
+    return RlplayApp(Session(scene), deterministic=True, worker=True, **kwargs)
+
+
+@sync
+async def test_hand_steps_and_episodes_in_the_worker_are_the_sessions_own():
+    scene = load_scene("cliff")
+    reference = Session(scene)
+    app = worker_app(scene)
+    async with app.run_test(size=SIZE) as pilot:
+        assert app.engine.process.pid in children(os.getpid())
+        for _ in range(3):
+            await pilot.press("n")
+            reference.step()
+        await app.settle()
+        snap, ref = app.session.snapshot, reference.snapshot
+        assert (snap.steps, snap.obs, snap.episode_return) == (ref.steps, ref.obs, ref.episode_return) == (3, ref.obs, ref.episode_return)
+        assert snap.last_step.transition == ref.last_step.transition
+        # The inspector draws the worker's last step: its reward and the TD target's numbers.
+        shown = str(app.screen.query_one(StepInspector).render())
+        assert f"{ref.last_step.transition.reward:g}" in shown
+        await pilot.press("e")
+        reference.run(episodes=1, publish_hz=0)
+        await app.settle()
+        assert app.session.snapshot.steps == reference.total_steps > 3
+        assert app.session.snapshot.episodes == 1
+        np.testing.assert_array_equal(app.session.snapshot.view.q_table, reference.agent.view(reference.obs).q_table)
+
+
+@sync
+async def test_training_in_the_worker_matches_rlplay_train_byte_for_byte(tmp_path):
+    scene = grid_scene()
+    path = tmp_path / "grid.toml"
+    path.write_text(scene.text)
+    app = worker_app(load_scene(str(path)))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: app.session.snapshot.episodes >= 40, timeout=30)
+        await pilot.press("space")
+        await app.settle()
+        snap = app.session.snapshot
+    assert not app.engine.training and snap.episodes >= 40
+    metrics = tmp_path / "train.jsonl"
+    subprocess.run([sys.executable, "-m", "rlplay", "train", str(path), "--episodes", str(snap.episodes),
+                    "--metrics", str(metrics), "--quiet", "--eval-episodes", "0"], check=True, timeout=120)
+    returns = [row["return"] for row in map(json.loads, metrics.read_text().splitlines()) if "return" in row]
+    ends, means = snap.history
+    assert ends == tuple(range(1, snap.episodes + 1))  # one bucket per episode: the returns themselves
+    assert [repr(m) for m in means] == [repr(r) for r in returns]
+    # And the learned table, to the bit, against the same number of steps headless.
+    headless = Session(load_scene(str(path)))
+    headless.run(steps=snap.steps, publish_hz=0)
+    assert snap.view.q_table.tobytes() == headless.agent.view(headless.obs).q_table.tobytes()
+
+
+@sync
+async def test_a_killed_worker_is_reported_and_r_starts_a_new_one():
+    app = worker_app("cliff")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: app.session.snapshot.steps > 100)
+        first = app.engine.process.pid
+        os.kill(first, signal.SIGKILL)
+        await wait_for(pilot, lambda: any("worker process ended" in n.message for n in app._notifications), timeout=5)
+        assert not app.engine.training
+        await pilot.press("n")  # refused with a note, nothing hangs
+        await pilot.press("r")
+        await wait_for(pilot, lambda: app.engine.process.pid != first and app.shown_session is app.session, timeout=15)
+        await pilot.press("n")
+        await wait_for(pilot, lambda: app.session.snapshot.steps == 1, timeout=10)
+        second = app.engine.process.pid
+    assert first not in children(os.getpid()) and second not in children(os.getpid())
+
+
+@sync
+async def test_q_while_training_leaves_no_process_behind():
+    app = worker_app("cliff")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: app.session.snapshot.steps > 1000)
+        pid = app.engine.process.pid
+        started = time.perf_counter()
+        await pilot.press("q")
+        await wait_for(pilot, app.engine.finished.is_set, timeout=5)
+        elapsed = time.perf_counter() - started
+    assert pid not in children(os.getpid()) and not app.engine.process.is_alive()
+    assert elapsed < 3.0, f"quitting took {elapsed:.2f}s"  # not a benchmark: benchmarks/ui_throughput.py measures it
