@@ -20,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
         session = make_session(args.scene or "gridworld", args, announce=True)
     from rlplay.tui.app import RlplayApp
 
-    app = RlplayApp(session)
+    app = RlplayApp(session, worker=True)  # the session trains in a worker process; this one draws
     app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
     app.run()
     return 0

@@ -147,7 +147,7 @@ class RlplayApp(App):
         return was
 
     def hand(self, kind: str) -> None:
-        self.pause()
+        self.engine.pause(hand=False)  # training stops; earlier hand episodes still run
         self.engine.submit(Job(kind))
 
     def policy_update(self) -> None:

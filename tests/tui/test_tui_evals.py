@@ -103,7 +103,7 @@ async def test_keep_best_evaluates_by_default_and_s_saves_the_best_agent(tmp_pat
         assert any("Keep best on" in m and "every 1,000 steps" in m for m in notes(app))
         assert "s saves: current agent (keep best: none kept yet)" in status(app)
 
-        app.engine.submit(Job("call", call=lambda s: s.run(steps=7000) and None))
+        app.engine.submit(Job("call", command="train_for", args=(None, 7000)))
         await app.settle()
         session = app.session
         kept = session.snapshot.kept_eval

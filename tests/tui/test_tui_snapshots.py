@@ -66,7 +66,7 @@ def trained(episodes: int):
 
     async def run_before(pilot) -> None:
         await pilot.pause()
-        pilot.app.engine.submit(Job("call", call=lambda s: s.run(episodes=episodes) and None))
+        pilot.app.engine.submit(Job("call", command="train_for", args=(episodes,)))
         await pilot.app.settle()
         await pilot.pause()
 
@@ -186,7 +186,7 @@ def test_windy_with_its_wind_and_the_learned_path(snap_compare):
     # 500 SARSA episodes, then ε 0 and 14 steps by hand: the trail is the 15-step path but the last.
     async def run_before(pilot) -> None:
         await trained(500)(pilot)
-        pilot.app.engine.submit(Job("call", call=lambda s: s.set_hyperparameter("epsilon", 0.0) and None))
+        pilot.app.engine.submit(Job("call", command="set", args=("epsilon", 0.0)))
         await keys(*["n"] * 14)(pilot)
 
     assert snap_compare(make_app("windy"), terminal_size=WIDE, run_before=run_before)
@@ -365,7 +365,7 @@ def test_big_world_view_follows_the_agent(snap_compare):
 
     async def run_before(pilot) -> None:
         await pilot.app.settle()  # the optimum (asked for on mount) first, as a person would wait for it
-        pilot.app.engine.submit(Job("call", call=lambda s: s.run(steps=20_000) and None))  # mid-episode
+        pilot.app.engine.submit(Job("call", command="train_for", args=(None, 20_000)))  # mid-episode
         await pilot.app.settle()
         await pilot.app.settle()  # anything the last frame asked for (the panels' watched states) done and drawn
         await pilot.pause()

@@ -25,6 +25,15 @@ def _policy_update(session: Session) -> str:
     return session.policy_update()
 
 
+def _train_for(session: Session, episodes: int | None = None, steps: int | None = None) -> None:
+    """A budget as `rlplay train` runs it, not a time (tests and benchmarks)."""
+    session.run(episodes=episodes, steps=steps)
+
+
+def _set(session: Session, name: str, value: object) -> None:
+    session.set_hyperparameter(name, value)
+
+
 def _reload(session: Session) -> str:
     from rlplay.core.run.user_code import reload_agent
 
@@ -59,7 +68,7 @@ def _build(session: Session, how: str, what: Any, keep_best: bool | None) -> Ses
 
 COMMANDS: dict[str, Callable[..., Any]] = {
     "publish": _publish, "human_step": _human_step, "policy_update": _policy_update, "reload": _reload,
-    "save": save_agent, "keep_best": set_keep_best, "build": _build,
+    "save": save_agent, "keep_best": set_keep_best, "build": _build, "train_for": _train_for, "set": _set,
 }
 
 

@@ -69,7 +69,7 @@ class Commands:
     def submit(self, job: Job) -> Job:
         raise NotImplementedError
 
-    def pause(self) -> None:
+    def pause(self, hand: bool = True) -> None:
         raise NotImplementedError
 
     def reload_agent(self) -> Job:
@@ -109,12 +109,14 @@ class Engine(Commands):
                 self.submit(Job("call", command="publish"))
         self.optimum_search.start(self.session, gamma, found, pace=fair)
 
-    def pause(self) -> None:
-        """Stop training and hand episodes: the running one, and any still queued."""
+    def pause(self, hand: bool = True) -> None:
+        """Stop training and (``hand``) hand episodes: the running one, and any still queued.
+        A hand step or episode pauses training only: ``e e e`` runs three episodes."""
         with self._jobs.mutex:
             waiting = list(self._jobs.queue)
+        stopped = ("train", "episode") if hand else ("train",)
         for job in [self._current, *waiting]:
-            if job is not None and job.kind in ("train", "episode"):
+            if job is not None and job.kind in stopped:
                 job.stop.set()
 
     @property

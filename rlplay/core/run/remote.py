@@ -156,6 +156,8 @@ class ProcessEngine(Commands):
 
     # --- asked for by the UI thread --------------------------------------------------------
     def submit(self, job: Job) -> Job:
+        if job.call is not None:
+            raise TypeError("a worker process takes commands by name (rlplay.core.run.commands), not a call")
         if not self._alive:
             if job.command != "build":
                 job.failed = True
@@ -170,8 +172,8 @@ class ProcessEngine(Commands):
             self._training, self._trusted_from = True, seq
         return job
 
-    def pause(self) -> None:
-        self._training, self._trusted_from = False, self._send("pause")
+    def pause(self, hand: bool = True) -> None:
+        self._training, self._trusted_from = False, self._send("pause", hand)
 
     def find_optimum(self, gamma: float | None = None) -> None:
         self._send("optimum", gamma)

@@ -141,7 +141,7 @@ def _obey(engine: Engine, out: _Outbox, kind: str, args: list) -> None:
         ticket, job_kind, rate, command, job_args, label = args
         engine.submit(Job(job_kind, rate=rate, command=command, args=tuple(job_args), label=label, ticket=ticket))
     elif kind == "pause":
-        engine.pause()
+        engine.pause(*args)
     elif kind == "set":
         try:
             session.set_hyperparameter(*args)
