@@ -11,5 +11,5 @@ def run(args: argparse.Namespace) -> int:
     draft = SceneDraft.open(args.scene)
     from rlplay.tui.app import editor_app
 
-    editor_app(draft).run()
+    editor_app(draft, worker=True).run()  # the playground behind it trains in a worker process
     return 0

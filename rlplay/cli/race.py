@@ -37,7 +37,7 @@ def run(args: Any) -> int:
     from rlplay.tui.app import RlplayApp
 
     first = field[0].runs[0]
-    RlplayApp(first.session(), race=field, race_workers=args.workers, race_metrics=args.metrics).run()
+    RlplayApp(first.session(), race=field, race_workers=args.workers, race_metrics=args.metrics, worker=True).run()
     return 0
 
 

@@ -1,9 +1,10 @@
 """The rlplay app: watch, steer and step an agent while it learns.
 
-One engine thread (a Textual thread worker, see :mod:`rlplay.tui.engine`) does everything that
-touches the session: training, hand steps, building a new session (which may import torch),
-saving and loading. The UI enqueues jobs and polls the published snapshot; the engine reports
-back only rare events (a job finished, an error, a new session) with ``post_message``.
+One engine does everything that touches the session: training, hand steps, building a new
+session (which may import torch), saving and loading — a thread here (:mod:`rlplay.core.run.jobs`),
+or, with ``worker=True`` (``rlplay play``), a worker process (:mod:`rlplay.core.run.remote`) while
+this one only draws. The UI enqueues jobs and named commands and polls the published snapshot; the
+engine reports back only rare events (a job finished, an error, a new session) with ``post_message``.
 """
 
 from __future__ import annotations

@@ -110,3 +110,34 @@ async def test_q_while_training_leaves_no_process_behind():
         elapsed = time.perf_counter() - started
     assert pid not in children(os.getpid()) and not app.engine.process.is_alive()
     assert elapsed < 3.0, f"quitting took {elapsed:.2f}s"  # not a benchmark: benchmarks/ui_throughput.py measures it
+
+
+@sync
+async def test_a_file_agent_raises_reloads_on_save_and_n_retries_the_step_in_the_worker(tmp_path):
+    from test_tui_agent_code import AGENT
+
+    from rlplay.tui.widgets.error_panel import AgentErrorPanel
+
+    path = tmp_path / "mine.py"
+    path.write_text(AGENT)
+    app = RlplayApp(Session(load_scene("cliff"), algo=f"{path}:Mine", seed=0), deterministic=True, speed=3000, worker=True)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("space")
+        await wait_for(pilot, lambda: len(app.screen.query(AgentErrorPanel)) == 1, timeout=20)
+        await app.settle()
+        assert not app.engine.training and app.session.failed
+        panel = app.screen.query_one(AgentErrorPanel)  # the traceback crossed the pipe: the user's line first
+        assert panel.error.lines[0].startswith(f"{path}:19 in learn: raise ZeroDivisionError")
+        assert type(panel.error.error).__name__ == "ZeroDivisionError" and panel.error.transition.reward == -100.0
+        failed_step, steps = panel.error.transition, app.session.snapshot.steps
+        await pilot.press("n")  # not fixed yet: it raises again, and the app goes on
+        await app.settle()
+        assert app.session.snapshot.steps == steps and len(app.screen.query(AgentErrorPanel)) == 1
+        path.write_text(AGENT.replace('raise ZeroDivisionError("fell in")', "pass"))
+        os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 10**9))
+        app.agent_watch.check()
+        await wait_for(pilot, lambda: "Reloaded: learned state kept" in [n.message for n in app._notifications], timeout=20)
+        await pilot.press("n")
+        await app.settle()
+        assert app.session.snapshot.steps == steps + 1 and app.session.snapshot.last_step.transition == failed_step
+        await wait_for(pilot, lambda: len(app.screen.query(AgentErrorPanel)) == 0)

@@ -79,6 +79,14 @@ class _Outbox:
         self.sent_optimum = snap.optimum
         return snap, False
 
+    def failed(self, job: Job, exc: BaseException) -> None:
+        """A job raised: the snapshot the UI gets next shows where it stopped (the thread engine's UI reads the session itself)."""
+        try:
+            self.engine_of().session.publish()
+        except Exception:  # the agent's view raising too: the last snapshot stays
+            pass
+        self.send("error", job.ticket, portable(exc))
+
     def new_session(self, session: Session, ticket: int) -> None:
         with self.lock:
             self.sent_optimum = None  # the parent forgets the old one's
@@ -111,7 +119,7 @@ def _serve(recipe: tuple, conn: Any, parent: int) -> None:
     engine: Engine
     out = _Outbox(conn, lambda: engine)
     engine = Engine(build(recipe),
-                    on_error=lambda job, exc: out.send("error", job.ticket, portable(exc)),
+                    on_error=lambda job, exc: out.failed(job, exc),
                     on_session=lambda s, job: out.new_session(s, job.ticket),
                     on_done=lambda job: out.send("done", job.ticket, job.failed,
                                                  job.result if isinstance(job.result, str) else None, with_snapshot=True))
