@@ -57,7 +57,7 @@ async def test_training_in_the_worker_matches_rlplay_train_byte_for_byte(tmp_pat
     scene = grid_scene()
     path = tmp_path / "grid.toml"
     path.write_text(scene.text)
-    app = worker_app(load_scene(str(path)))
+    app = worker_app(load_scene(str(path)), speed=2000)  # slowed: a few hundred episodes, one return bucket each
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("space")
         await wait_for(pilot, lambda: app.session.snapshot.episodes >= 40, timeout=30)
