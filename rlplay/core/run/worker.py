@@ -105,6 +105,13 @@ class _Outbox:
 def serve(recipe: tuple, conn: Any, parent: int) -> None:
     """The worker's main: build the session from ``recipe``, then obey the parent (pid ``parent``)."""
     processes.quiet(0)  # not niced: the one trainer, measured against headless training
+    # Its own session, so its own scheduling group (Linux's autogroup shares the CPU between
+    # sessions, not processes): on a busy machine the UI's drawing no longer halves the trainer's
+    # share, which trains as fast as `rlplay train` does. It still ends with its parent (below).
+    try:
+        os.setsid()
+    except OSError:
+        pass
     try:
         _serve(recipe, conn, parent)
     except Exception as exc:  # noqa: BLE001 - reported, not raised: the parent says what went wrong
