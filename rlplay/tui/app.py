@@ -100,6 +100,8 @@ class RlplayApp(App):
 
     def on_mount(self) -> None:
         self.run_worker(self._engine_loop, thread=True, name="engine", group="engine", exit_on_error=False)
+        if isinstance(self.engine, ProcessEngine):
+            self.call_after_refresh(self.engine.start)  # after the first frame: its start costs CPU
         self.agent_watch = AgentWatcher(self)
         self.agent_watch.follow(self.session.algo)
         self._titles()

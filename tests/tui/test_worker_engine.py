@@ -33,6 +33,7 @@ async def test_hand_steps_and_episodes_in_the_worker_are_the_sessions_own():
     reference = Session(scene)
     app = worker_app(scene)
     async with app.run_test(size=SIZE) as pilot:
+        await app.settle()  # the worker starts after the first frame
         assert app.engine.process.pid in children(os.getpid())
         for _ in range(3):
             await pilot.press("n")
@@ -133,10 +134,14 @@ async def test_a_file_agent_raises_reloads_on_save_and_n_retries_the_step_in_the
         await pilot.press("n")  # not fixed yet: it raises again, and the app goes on
         await app.settle()
         assert app.session.snapshot.steps == steps and len(app.screen.query(AgentErrorPanel)) == 1
-        path.write_text(AGENT.replace('raise ZeroDivisionError("fell in")', "pass"))
+        path.write_text(AGENT.replace('raise ZeroDivisionError("fell in")', "pass").replace(
+            "class Mine(QLearning):", "@dataclass(frozen=True)\nclass MoreConfig(MyConfig):\n"
+            "    bonus: float = hp(0.0, \"A new setting.\")\n\n\nclass Mine(QLearning):").replace(
+            "    Config = MyConfig", "    Config = MoreConfig"))
         os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 10**9))
         app.agent_watch.check()
         await wait_for(pilot, lambda: "Reloaded: learned state kept" in [n.message for n in app._notifications], timeout=20)
+        await wait_for(pilot, lambda: len(app.screen.query("#hp-bonus")) == 1)  # the panel from the new Config
         await pilot.press("n")
         await app.settle()
         assert app.session.snapshot.steps == steps + 1 and app.session.snapshot.last_step.transition == failed_step

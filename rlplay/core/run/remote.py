@@ -17,7 +17,7 @@ from typing import Any, Callable
 
 from rlplay.core.errors import RlplayError
 from rlplay.core.race import processes
-from rlplay.core.run.jobs import Commands, Job
+from rlplay.core.run.jobs import RELOAD, Commands, Job
 from rlplay.core.run.session import Session
 from rlplay.core.run.worker import serve, session_info
 
@@ -134,20 +134,33 @@ class ProcessEngine(Commands):
         self._synced: dict[Any, threading.Event] = {}
         self._send_lock = threading.Lock()
         self.session = SessionProxy(session_info(session), self._send)  # the first frame, while the worker starts
-        recipe = recipe_of(session)
+        self._recipe = recipe_of(session)
         session.close()
-        self._start(recipe)
+        self.process: Any = None  # started after the first frame (start): starting it costs the UI's CPU
+        self._alive = False
+        self._backlog: list[tuple] = []  # what was asked before it started, sent as it starts
+        self._conn: Any = None
+
+    def start(self) -> None:
+        if self.process is None:
+            self._start(self._recipe)
 
     def _start(self, recipe: tuple) -> None:
         parent, child = processes.spawn_context().Pipe()
         self.process = processes.start(serve, (recipe, child, os.getpid()), "rlplay-worker")
         child.close()
-        self._conn, self._alive, self._expect_first = parent, True, True
+        with self._send_lock:
+            self._conn, self._alive, self._expect_first = parent, True, True
+            backlog, self._backlog = self._backlog, []
+            for message in backlog:
+                parent.send(message)
 
     def _send(self, *message: Any) -> int:
         with self._send_lock:
             self._seq += 1
-            if self._alive:
+            if self.process is None:
+                self._backlog.append((message[0], self._seq, *message[1:]))
+            elif self._alive:
                 try:
                     self._conn.send((message[0], self._seq, *message[1:]))
                 except (BrokenPipeError, OSError):
@@ -158,7 +171,7 @@ class ProcessEngine(Commands):
     def submit(self, job: Job) -> Job:
         if job.call is not None:
             raise TypeError("a worker process takes commands by name (rlplay.core.run.commands), not a call")
-        if not self._alive:
+        if self.process is not None and not self._alive:
             if job.command != "build":
                 job.failed = True
                 self._on_error(job, RlplayError(LOST.format(code=self.process.exitcode)))
@@ -192,6 +205,7 @@ class ProcessEngine(Commands):
 
     def wait_idle(self, timeout: float = 60.0) -> None:
         """Block until the worker has done every job asked for and its snapshot is here (tests, benchmarks)."""
+        self.start()
         token = next(self._tickets)
         event = self._synced[token] = threading.Event()
         self._send("sync", token)
@@ -203,11 +217,13 @@ class ProcessEngine(Commands):
         if self._closed.is_set():
             return
         self._closed.set()
+        self.session.close()
+        if self.process is None:
+            return
         self._send("close")
         processes.stop([self.process], min(timeout, QUIT_WAIT))
         self._alive = False
         self._conn.close()
-        self.session.close()
 
     # --- the app's engine thread: what the worker sends ----------------------------------
     def loop(self, cancelled: Callable[[], bool]) -> None:
@@ -248,6 +264,8 @@ class ProcessEngine(Commands):
             job = self._jobs.pop(ticket, None)
             if job is not None:
                 job.failed, job.result = failed, note
+                if job.label == RELOAD and not failed:
+                    self._reloaded()
                 self._on_done(job)
         elif kind == "session":
             _, ticket, info = message
@@ -271,6 +289,16 @@ class ProcessEngine(Commands):
             event = self._synced.pop(token, None)
             if event is not None:
                 event.set()
+
+    def _reloaded(self) -> None:
+        """The agent's file reloaded there: its class here too (the panel's fields come from its Config)."""
+        from rlplay.core.agents import ALGORITHMS, loading
+
+        try:
+            loading.load(self.session.algo, ALGORITHMS, fresh=True)
+        except RlplayError:
+            pass  # it loaded there a moment ago; the next save tries again
+        self.session._config = None  # checked against the new Config from now on
 
     def _update(self, state: dict[str, Any], snap: Any, same_optimum: bool) -> None:
         session = self.session
