@@ -21,7 +21,8 @@ def run(args: argparse.Namespace) -> int:
     from rlplay.tui.app import RlplayApp
     from rlplay.tui.pace import starting_speed
 
-    app = RlplayApp(session, speed=starting_speed(args, session.scene))
+    # The session trains in a worker process; this one draws.
+    app = RlplayApp(session, speed=starting_speed(args, session.scene), worker=True)
     app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
     app.run()
     return 0

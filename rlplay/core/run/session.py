@@ -58,14 +58,7 @@ class Session:
         self.seed = scene.seed if seed is None else int(seed)
         self.env = make_env(scene, discrete_obs=cls.tabular)
         self.step_limit = step_limit(self.env)
-        unwrapped = self.env.unwrapped
-        self.world = World(
-            observation_space=self.env.observation_space,
-            action_space=self.env.action_space,
-            action_names=tuple(getattr(unwrapped, "action_names", ())) or tuple(str(i) for i in range(self.env.action_space.n)),
-            model=getattr(unwrapped, "P", None), bounds=scene.box, initial_policy=getattr(unwrapped, "initial_policy", None),
-            legal_actions=getattr(unwrapped, "legal_actions", None),
-        )
+        self.world = World.of_env(self.env, scene.box)
         # Independent streams for env and agent, both from the one seed.
         env_seed, agent_seed = np.random.SeedSequence(self.seed).generate_state(2)
         self.agent_seed = int(agent_seed)  # a reloaded agent class starts from the same seed
@@ -375,6 +368,8 @@ class Session:
         self.publish()
         return note
 
+    has_policy_update = property(lambda self: hasattr(self.agent, "policy_update"))
+
     def close(self) -> None:
         self.env.close()
     # --- save and load ---------------------------------------------------------------------
@@ -398,4 +393,6 @@ class Session:
         ``algo``: another algorithm, started fresh on the saved scene and given the saved state
         (``policy-evaluation`` evaluates the saved agent's greedy policy).
         """
-        return load_session(cls, path, algo)
+        session = load_session(cls, path, algo)
+        session.loaded_from = (path, algo)  # a worker process loads it again from there
+        return session
