@@ -57,3 +57,18 @@ async def test_prediction_plots_its_rms_error_against_the_exact_values_not_its_r
         before = np.sqrt(np.mean((app.session.agent.config.v_init - np.array(snap.view.stats["exact"])[1:-1]) ** 2))
         assert episodes[0] == 0 and errors[0] == pytest.approx(before)  # the first point: before any episode
         assert errors[-1] == pytest.approx(snap.view.stats["rms_error"]) and errors != snap.history[1]
+
+
+def test_error_line_of_the_1000_state_walk_is_its_root_mean_square_value_error():
+    from types import SimpleNamespace
+
+    from rlplay.core.envs import random_walk_1000 as rw
+    from rlplay.tui.widgets.error_line import RANDOM_WALK_1000, ErrorLine
+
+    line = ErrorLine(RANDOM_WALK_1000)
+    snap = lambda episodes, values: SimpleNamespace(episodes=episodes, view=SimpleNamespace(stats={}, values=values))  # noqa: E731
+    line.points(snap(0, np.zeros(rw.N_STATES)))
+    episodes, errors = line.points(snap(5, rw.true_values() * 0.5))
+    assert episodes == (0, 5) and errors[1] == pytest.approx(rw.rms_error(rw.true_values() * 0.5))
+    assert errors[1] < errors[0] == pytest.approx(rw.rms_error(np.zeros(rw.N_STATES)))
+    assert line.title.startswith("√VE") and ErrorLine("CartPole-v1").points(snap(1, np.zeros(4))) is None
