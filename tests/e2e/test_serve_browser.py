@@ -20,7 +20,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from proc_support import alive, children, cmdline, group
+from proc_support import alive, children, cmdline, group, workers
 
 RLPLAY = Path(sys.executable).with_name("rlplay")
 CHROMIUM = shutil.which("chromium")
@@ -126,8 +126,10 @@ def test_a_tab_trains_in_chromium_and_everything_ends(playwright, server):
         moving = _wait("training", lambda: (s := screen()) and (_steps(s) or 0) > 0 and "running" in s and s, 10, shown)
         _wait("the step counter moving", lambda: (_steps(screen()) or 0) > _steps(moving), 10, shown)
 
-        page.close()  # the tab's process ends with its tab; the server goes on
-        _wait("the tab's process ending", lambda: not alive(tabs), 10)
+        tabs |= workers(next(iter(tabs)))  # the tab trains in a worker process of its own
+        assert len(tabs) == 2, tabs
+        page.close()  # the tab's process and its worker end with its tab; the server goes on
+        _wait("the tab's processes ending", lambda: not alive(tabs), 10)
         assert server.poll() is None and _status(server.url) == 200
 
         # A tab still open when the server stops ends with it.
@@ -135,8 +137,12 @@ def test_a_tab_trains_in_chromium_and_everything_ends(playwright, server):
         second.add_init_script(CATCH_CLIENT)
         second.goto(server.url)
         _wait("the second tab's grid", lambda: "Grid world" in second.evaluate(SCREEN_TEXT), 20)
-        started = group(server.pid)
-        assert len(started) == 2, {pid: cmdline(pid) for pid in started}  # the server and the open tab's process
+        # The server and the open tab's process (besides the tab's worker and multiprocessing's tracker).
+        own = {pid: t for pid, t in group(server.pid).items() if "multiprocessing" not in cmdline(pid)}
+        assert len(own) == 2, {pid: cmdline(pid) for pid in own}
+        tab = next(pid for pid in own if pid != server.pid)
+        _wait("the second tab's worker", lambda: workers(tab), 20)
+        started = group(server.pid) | workers(tab)
     finally:
         browser.close()
 
