@@ -18,13 +18,13 @@ def run(args: argparse.Namespace) -> int:
         session = Session.load(args.load, algo=args.algo)
     else:
         session = make_session(args.scene or "gridworld", args, announce=True)
-    from rlplay.tui.app import RlplayApp
+    from rlplay.tui.app import RlplayApp, run_app
     from rlplay.tui.pace import starting_speed
 
     # The session trains in a worker process; this one draws.
     app = RlplayApp(session, speed=starting_speed(args, session.scene), worker=True)
     app.start_playing = bool(getattr(args, "human", False))  # the main screen starts in "you play"
-    app.run()
+    run_app(app)
     return 0
 
 

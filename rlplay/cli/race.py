@@ -34,10 +34,10 @@ def run(args: Any) -> int:
     field = race_contestants(args)
     if args.headless:
         return _headless(args, field)
-    from rlplay.tui.app import RlplayApp
+    from rlplay.tui.app import RlplayApp, run_app
 
     first = field[0].runs[0]
-    RlplayApp(first.session(), race=field, race_workers=args.workers, race_metrics=args.metrics, worker=True).run()
+    run_app(RlplayApp(first.session(), race=field, race_workers=args.workers, race_metrics=args.metrics, worker=True))
     return 0
 
 

@@ -56,6 +56,16 @@ class JobDone(Message):
         self.job = job
 
 
+def run_app(app: "RlplayApp") -> None:
+    """Run the app; once it is done, leave without Python's last garbage collection, which walks the
+    whole heap (torch's included: ~2 s after q on CartPole, measured). Everything the app wrote is
+    closed by then (writes are atomic), so nothing is lost by skipping it."""
+    import gc
+
+    app.run()
+    gc.freeze()  # the final collection skips frozen objects
+
+
 def editor_app(draft: "SceneDraft", **kwargs) -> "RlplayApp":
     """``rlplay edit``: the editor first, over a playground on the edited world (the default one until it is valid)."""
     return RlplayApp(Session(draft.scene if draft.scene is not None else load_scene("gridworld")), edit=draft, **kwargs)
