@@ -10,7 +10,6 @@ engine reports back only rare events (a job finished, an error, a new session) w
 from __future__ import annotations
 
 import asyncio
-import gc
 from typing import TYPE_CHECKING, Iterable
 
 from textual.app import App, SystemCommand
@@ -24,6 +23,7 @@ from rlplay.core.run.jobs import RELOAD, Job
 from rlplay.core.run.remote import ProcessEngine
 from rlplay.core.world.scenes import Scene, SceneText, bundled_names, load_scene
 from rlplay.tui.agent_watch import AgentWatcher, fits_quietly
+from rlplay.tui.collector import Collector
 from rlplay.tui.keys import CommandScreen
 from rlplay.tui.pace import SPEEDS
 from rlplay.tui.app_dialogs import AppDialogs
@@ -109,6 +109,7 @@ class RlplayApp(AppDialogs, App):
         self._race_on_start = race
         self.race_workers, self.race_metrics = race_workers, race_metrics
         self.race: Race | None = None  # the race on screen, if one is
+        self.collector = Collector()  # the collector out of the frames' way (rlplay.tui.collector)
 
     @property
     def session(self) -> "Session":
@@ -145,9 +146,7 @@ class RlplayApp(AppDialogs, App):
         off for the start-up (rlplay.cli.main), comes back, the start-up's objects frozen out of it."""
         self.engine.start()
         self.engine.drawn()
-        if not gc.isenabled():
-            gc.freeze()
-            gc.enable()
+        self.collector.settle()
 
     def _engine_loop(self) -> None:
         worker = get_current_worker()
@@ -342,6 +341,7 @@ class RlplayApp(AppDialogs, App):
         if main is not None:
             await main.recompose()
             main.poll(force=True)
+        self.call_after_refresh(self.collector.settle, True)  # the new screen's objects live as long as it does
         self.shown_session = message.session
         self.agent_watch.follow(message.session.algo)
         clear_agent_error(self)
@@ -378,6 +378,7 @@ class RlplayApp(AppDialogs, App):
     def on_unmount(self) -> None:
         if self.race is not None:
             self.race.close()
+        self.collector.release()
         self.engine.close(timeout=1.0)
         self.engine.wait_closed()  # the worker ended while the app shut down: no process outlives it
 
