@@ -93,8 +93,6 @@ async def paired(scene: Scene, algo: str, pairs: int, window: float, keys: int) 
             acted = screen.last_action_at
             await _until(lambda: PAINTS and PAINTS[-1] > acted)
             paints.append(next(p for p in PAINTS if p > acted) - driver.sent[n])
-            if os.environ.get("KEYDEBUG"):
-                print(f"    key: action after {1e3 * (acted - driver.sent[n]):.1f} ms, painted {1e3 * (paints[-1] - acted + driver.sent[n]):.1f} ms later")
         app.pause()
         driver.close()
         app.exit()
