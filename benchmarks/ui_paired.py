@@ -10,7 +10,9 @@ quartiles. The app runs as a person runs it: its worker trains, the UI process d
 
 Also, while the app trains flat out: key -> screen, from a key posted (by a thread standing in for
 the terminal's input, as in ui_throughput.py) until the first frame painted after its action ran
-(``v``, values on and off: the grid drawn again).
+(a key that changes what is drawn: ``v``, values on and off, on a grid; ``i``, the internals
+panel, on CartPole). Flat out, DQN's rounds of 128 gradient steps take the UI's snapshots away for
+their length, not the UI's keys: the UI process draws on its own.
 
     python benchmarks/ui_paired.py [--pairs 10] [--window 1.0] [--sizes 20,60,120] [--cliff] [--dqn]
 """
@@ -58,8 +60,8 @@ async def _until(condition, timeout: float = 10.0) -> None:
         await asyncio.sleep(0.002)
 
 
-async def paired(scene: Scene, algo: str, pairs: int, window: float, keys: int) -> dict[str, list[float]]:
-    """``pairs`` (app, headless) windows of ``window`` s, alternating; then ``keys`` key -> screen times."""
+async def paired(scene: Scene, algo: str, pairs: int, window: float, keys: int, key: str) -> dict[str, list[float]]:
+    """``pairs`` (app, headless) windows of ``window`` s, alternating; then ``keys`` times ``key`` -> screen."""
     reference = Session(scene, algo=algo, seed=0)
     app = RlplayApp(Session(scene, algo=algo, seed=0))
     ratios, app_rates, ref_rates, paints = [], [], [], []
@@ -88,7 +90,7 @@ async def paired(scene: Scene, algo: str, pairs: int, window: float, keys: int) 
             await asyncio.sleep(0.2)
             screen = app.main
             before, n = screen.last_action_at, len(driver.sent)
-            driver.keys.put(("v", "v"))
+            driver.keys.put((key, key))
             await _until(lambda: screen.last_action_at != before and len(driver.sent) > n)
             acted = screen.last_action_at
             await _until(lambda: PAINTS and PAINTS[-1] > acted)
@@ -113,15 +115,15 @@ def main() -> None:
     p.add_argument("--dqn", action="store_true", help="also CartPole, DQN")
     args = p.parse_args()
     _count_paints()
-    cases = [(f"{n}x{n} maze", open_maze_scene(int(n)), "q-learning") for n in args.sizes.split(",") if n]
+    cases = [(f"{n}x{n} maze", open_maze_scene(int(n)), "q-learning", "v") for n in args.sizes.split(",") if n]
     if args.cliff:
-        cases.append(("cliff", load_scene("cliff"), "q-learning"))
+        cases.append(("cliff", load_scene("cliff"), "q-learning", "v"))
     if args.dqn:
-        cases.append(("cartpole", load_scene("cartpole"), "dqn"))
+        cases.append(("cartpole", load_scene("cartpole"), "dqn", "i"))
     print(f"load average before: {os.getloadavg()[0]:.2f}; {args.pairs} pairs of {args.window:g} s windows per case")
     print(f"  {'case':<14} {'algo':<10} {'playground/headless: q1  median  q3':>36}  {'headless steps/s (range)':>26}  key->screen p50 / max")
-    for name, scene, algo in cases:
-        r = asyncio.run(paired(scene, algo, args.pairs, args.window, args.keys))
+    for name, scene, algo, key in cases:
+        r = asyncio.run(paired(scene, algo, args.pairs, args.window, args.keys, key))
         q1, med, q3 = quartiles(r["ratio"])
         keys = r["key_screen"]
         print(f"  {name:<14} {algo:<10} {q1:>22.2f} {med:>7.2f} {q3:>5.2f}  {statistics.median(r['headless']):>12,.0f} "
