@@ -175,9 +175,13 @@ async def test_grid_colours_follow_the_theme():
         grid = app.screen.query_one("#grid")
 
         def cell_background(row: int, col: int) -> str:
-            h = grid.cells_on_screen().h  # the row's middle line, where its glyphs are
-            segments = [s for s in grid.render_line(row * h + (h - 1) // 2) if s.text.strip() or s.style.bgcolor]
-            return segments[col].style.bgcolor.triplet.hex
+            layout = grid.cells_on_screen()  # the row's middle line, where its glyphs are
+            x = col * layout.w  # neighbours in one style share a segment: find the one under the cell
+            for segment in grid.render_line(row * layout.h + (layout.h - 1) // 2):
+                if x < segment.cell_length:
+                    return segment.style.bgcolor.triplet.hex
+                x -= segment.cell_length
+            raise AssertionError(f"no cell {row},{col} on the line")
 
         dark_floor, dark_goal = cell_background(0, 0), cell_background(3, 11)
         assert dark_floor == app.get_css_variables()["panel"].lower()
@@ -266,3 +270,18 @@ async def test_cartpole_dqn_values_panel_shows_every_action(size):
         assert [("left" in r, "right" in r) for r in rows] == [(True, False), (False, True)], text
         if size != SMALL:
             assert "Q(s, a) of the current state" in text  # the title where there is room
+
+
+def test_a_grid_line_joins_neighbours_in_one_style_into_one_segment():
+    from rich.style import Style
+
+    from rlplay.tui.widgets.grid_cells import Cell, cell_line
+
+    plain, wall, base = Style(bgcolor="blue"), Style(color="grey50"), Style()
+    cells = [Cell("·", plain, None, plain, " "), Cell("·", plain, None, plain, " "),
+             Cell("███", wall, None, wall, "█"), Cell("·", plain, None, plain, " ")]
+    middle = cell_line(cells, 1, 3, 3, base)  # the glyphs' line
+    assert [s.text for s in middle] == [" ·  · ", "███", " · "]
+    assert [s.style for s in middle] == [base + plain, base + wall, base + plain]
+    above = cell_line(cells, 0, 3, 3, base)  # fill only
+    assert "".join(s.text for s in above) == " " * 6 + "███" + " " * 3 and len(above) == 3

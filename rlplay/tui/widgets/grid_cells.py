@@ -68,17 +68,26 @@ class StyleSums(dict):
 
 
 def cell_line(cells: Sequence[Cell], line: int, w: int, h: int, base: Style, sums: StyleSums | None = None) -> list[Segment]:
-    """Line ``line`` (of ``h``) of a row of cells ``w`` characters wide; ``sums``: the frame's styles summed so far."""
+    """Line ``line`` (of ``h``) of a row of cells ``w`` characters wide; ``sums``: the frame's styles summed so far.
+    Neighbours in one style make one segment: every segment costs the compositor again at each frame."""
     sums = StyleSums() if sums is None else sums
     middle, top = (h - 1) // 2, (h - 2) // 2
     segments = []
-    append = segments.append
+    texts: list[str] = []
+    last = None
     for glyph, style, number, plain, fill in cells:
         if number is None:
             text, style = (glyph, style) if line == middle else (None, plain)
         else:  # the value, and the glyph under it, around the middle
             text, style = (number, plain) if line == top else (glyph, style) if line == top + 1 else (None, plain)
-        append(Segment(fill * w if text is None else text.center(w) if w > 1 else text, sums[base, style]))
+        style = sums[base, style]
+        if style != last and texts:
+            segments.append(Segment("".join(texts), last))
+            texts = []
+        texts.append(fill * w if text is None else text.center(w) if w > 1 else text)
+        last = style
+    if texts:
+        segments.append(Segment("".join(texts), last))
     return segments
 
 
