@@ -66,9 +66,13 @@ async def test_at_80x24_every_line_of_the_internals_fits_the_panel_whole():
         assert len(lines) == 3 + len(panel._inside.series) + 1 + 2 <= panel.size.height
         assert max(len(line) for line in lines) <= panel.size.width and not any("…" in line for line in lines), [l for l in lines if "…" in l]
         assert not app.screen.query_one(StepInspector).display  # its rows went to the internals
+        await pilot.press("r")  # a fresh agent: a new session, its panels composed again, still as i left them
+        await wait_for(pilot, lambda: app.screen.query_one(InternalsPanel) is not panel)
+        await wait_for(pilot, lambda: app.screen.query_one(InternalsPanel).display)
+        assert not app.screen.query_one(StepInspector).display and not app.screen.query_one("#values").display
         await pilot.press("i")
         await pilot.pause()
-        assert app.screen.query_one(StepInspector).display
+        assert app.screen.query_one(StepInspector).display and app.screen.query_one("#values").display
 
 
 @sync

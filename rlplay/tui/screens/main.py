@@ -37,7 +37,7 @@ from rlplay.tui.widgets.error_line import ErrorLine
 from rlplay.tui.widgets.grid_view import OPTIMUM_MODES, GridView
 from rlplay.tui.widgets.world_views import gym_view
 from rlplay.tui.widgets.inspector import StepInspector
-from rlplay.tui.widgets.internals_panel import InternalsPanel
+from rlplay.tui.widgets.internals_panel import InternalsPanel, place_internals
 from rlplay.tui.widgets.key_bar import KeyBar
 from rlplay.tui.widgets.qtable import CurrentValues, QTable
 from rlplay.tui.widgets.returns_slot import ReturnsSlot
@@ -131,6 +131,8 @@ class MainScreen(CommandScreen):
                 yield inspector
         yield KeyBar(self.BINDINGS)
         self.refresh_bindings()  # a new algorithm may bring or take away the policy-update key
+        if self.internals_shown:  # a new session's panels, still shown as they were
+            self.call_after_refresh(self._place_internals)
 
     def on_mount(self) -> None:
         self.set_interval(1 / self.rl_app.poll_hz, self.poll)
@@ -159,6 +161,8 @@ class MainScreen(CommandScreen):
     def on_resize(self) -> None:
         self.set_class(self.size.width >= 110, "-wide")
         self.set_class(self.size.height < SHORT_ROWS, "-short")
+        if self.internals_shown:
+            self._place_internals()
 
     def on_screen_resume(self) -> None:
         self.poll()
@@ -339,10 +343,13 @@ class MainScreen(CommandScreen):
 
     def action_internals(self) -> None:
         self._acted()
-        self.toggle_class("-internals")
-        for panel in self.query(InternalsPanel):
-            panel.refresh()
+        self.internals_shown = not self.internals_shown
+        self._place_internals()
 
+    def _place_internals(self) -> None:
+        place_internals(self, self.internals_shown, self.size.height < SHORT_ROWS)
+
+    internals_shown = False  # i: the internals panel in the values panel's place
     capture = None  # the episode `R` records (rlplay/tui/captures.py)
 
     def action_save_screen(self) -> None:

@@ -108,3 +108,21 @@ class InternalsPanel(Widget):
     def render(self) -> Text:
         warning = self.app.get_css_variables().get("warning", "yellow")
         return internals_text(self._inside, max(self.size.width, 20), warning, self.action_names)
+
+
+def place_internals(screen: Any, shown: bool, short: bool) -> None:
+    """Show the internals panel, or the values panel, in its place; on a short terminal give it
+    the inspector's rows and most of the agent's. Set on those panels alone: a class on the screen
+    restyled every widget on it (80 ms on CartPole here, most of the i key's time to the screen)."""
+    from rlplay.tui.widgets.agent_panel import AgentPanel
+    from rlplay.tui.widgets.inspector import StepInspector
+
+    for widget in screen.query("#values"):
+        widget.display = not shown
+    for panel in screen.query(InternalsPanel):
+        panel.display = shown
+        panel.refresh()
+    for inspector in screen.query(StepInspector):
+        inspector.display = not (shown and short)
+    for agent in screen.query(AgentPanel):
+        agent.styles.max_height = 5 if shown and short else None
