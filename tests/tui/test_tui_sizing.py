@@ -89,6 +89,27 @@ async def test_values_written_on_cells_stay_over_their_arrows_in_a_big_panel():
 
 
 @sync
+async def test_v_lays_the_grid_out_again_only_when_its_cells_change_size():
+    for size, resized in (((80, 24), True), ((120, 36), False)):  # at 80x24 the values need a second line a cell
+        app = make_app("dp-gridworld")
+        async with app.run_test(size=size) as pilot:
+            await app.settle()
+            await pilot.press("e")
+            await app.settle()
+            await pilot.pause()
+            grid = app.screen.query_one("#grid")
+            before = grid.size
+            layouts = []
+            refresh = grid.refresh
+            grid.refresh = lambda *regions, **kw: (layouts.append(kw.get("layout", False)), refresh(*regions, **kw))[1]
+            await pilot.press("v")
+            await pilot.pause()
+            assert layouts[0] == resized and (grid.size != before) == resized, size
+            assert grid.size == grid._content_size(grid.cells_on_screen())  # laid out at the size it draws
+            assert "values off" in grid.render_line(grid.size.height - 1).text
+
+
+@sync
 async def test_a_world_bigger_than_its_panel_follows_the_agent_one_character_a_cell():
     app = make_app(open_maze_scene(60))
     async with app.run_test(size=(200, 60)) as pilot:

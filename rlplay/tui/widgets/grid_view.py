@@ -78,9 +78,9 @@ class GridView(Widget):
     GridView { width: auto; height: auto; }
     """
 
-    show_values: reactive[bool] = reactive(True, layout=True)
-    show_policy: reactive[bool] = reactive(True, layout=True)
-    show_trail: reactive[bool] = reactive(True, layout=True)
+    show_values: reactive[bool] = reactive(True, init=False)  # v, p, t: a layout pass only if the size changes
+    show_policy: reactive[bool] = reactive(True, init=False)
+    show_trail: reactive[bool] = reactive(True, init=False)
     optimum_mode: reactive[str] = reactive("off", layout=True)
 
     def __init__(self, env: GridWorld, **kwargs: Any) -> None:
@@ -125,6 +125,15 @@ class GridView(Widget):
         if self._snap is not None:
             self._prepare(self._snap)
         self.refresh()
+
+    def _toggled(self) -> None:
+        """What the cells show changed, and their size seldom does (a DP agent's numbers, a legend
+        that wraps): a layout pass, several ms of the key's time to the screen, only then."""
+        size = self._content_size(self.cells_on_screen())
+        self.refresh(layout=size != self._drawn_size)
+        self._drawn_size = size
+
+    watch_show_values = watch_show_policy = watch_show_trail = _toggled
 
     # --- what is on screen -----------------------------------------------------------------
     def cells_on_screen(self) -> CellsOnScreen:
