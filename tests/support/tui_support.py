@@ -79,6 +79,16 @@ def make_app(scene: "str | Scene" = "gridworld", speed: float | None = None, **s
     return RlplayApp(Session(scene, **session_kwargs), deterministic=True, speed=speed)
 
 
+async def pressed(pilot, *keys: str) -> None:
+    """With the worker's first session there, press each key, every job it queued done and drawn."""
+    app = pilot.app
+    await app.settle()
+    for key in keys:
+        await pilot.press(key)
+        await app.settle()
+    await pilot.pause()
+
+
 async def wait_for(pilot, condition: Callable[[], bool], timeout: float = 10.0) -> None:
     """Let the app run until ``condition()`` holds; fail the test if it never does."""
     deadline = time.monotonic() + timeout

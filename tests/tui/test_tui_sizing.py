@@ -4,7 +4,7 @@ arrows and the editor's cursor where they belong at every scale; a big world sti
 from __future__ import annotations
 
 import pytest
-from tui_support import make_app, sync
+from tui_support import make_app, pressed, sync
 
 from rlplay.core.world.editing import SceneDraft
 from rlplay.core.world.mazes import open_maze_scene
@@ -73,10 +73,7 @@ async def test_the_cliff_fills_its_panel_and_the_agent_and_arrows_sit_in_their_c
 async def test_values_written_on_cells_stay_over_their_arrows_in_a_big_panel():
     app = make_app("dp-gridworld")
     async with app.run_test(size=(200, 60)) as pilot:
-        await app.settle()
-        await pilot.press("e")
-        await app.settle()
-        await pilot.pause()
+        await pressed(pilot, "e")
         grid = app.screen.query_one("#grid")
         layout = grid.cells_on_screen()
         assert layout.w >= 7 and layout.h >= 3
@@ -93,10 +90,7 @@ async def test_v_lays_the_grid_out_again_only_when_its_cells_change_size():
     for size, resized in (((80, 24), True), ((120, 36), False)):  # at 80x24 the values need a second line a cell
         app = make_app("dp-gridworld")
         async with app.run_test(size=size) as pilot:
-            await app.settle()
-            await pilot.press("e")
-            await app.settle()
-            await pilot.pause()
+            await pressed(pilot, "e")
             grid = app.screen.query_one("#grid")
             before = grid.size
             layouts = []
@@ -155,10 +149,7 @@ async def test_cartpole_is_drawn_in_proportion_to_its_panel():
     for size in [(80, 24), (200, 60)]:
         app = make_app("cartpole")
         async with app.run_test(size=size) as pilot:
-            await app.settle()
-            await pilot.press("n")
-            await app.settle()
-            await pilot.pause()
+            await pressed(pilot, "n")
             view = app.screen.query_one("#cartpole")
             lines = view.render().plain.splitlines()
             track = [line for line in lines if "┴" in line][-1]  # the first: the legend that names ┴
