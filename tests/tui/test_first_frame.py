@@ -114,7 +114,7 @@ from rlplay.tui.screens.editor import EditorScreen
 shown, at_first_frame = (EditorScreen, "edit") if sys.argv[1] == "edit" else (FirstFrameScreen, "play"), []
 mount = shown[0].on_mount
 def on_mount(self):  # noted once the first frame is drawn, before what follows it (the main screen's imports)
-    self.call_after_refresh(lambda: at_first_frame.append(sorted(m for m in ("numpy", "gymnasium", "torch") if m in sys.modules)))
+    self.call_after_refresh(lambda: at_first_frame.append(sorted(m for m in ("numpy", "gymnasium", "torch", "multiprocessing") if m in sys.modules)))
     mount(self)
 shown[0].on_mount = on_mount
 async def main():
@@ -132,7 +132,7 @@ asyncio.run(main())
 
 
 @pytest.mark.parametrize("command, screen", [("play", "FirstFrameScreen"), ("edit", "EditorScreen")])
-def test_the_first_frame_comes_before_numpy_gymnasium_and_torch(command, screen):
+def test_the_first_frame_comes_before_numpy_gymnasium_torch_and_multiprocessing(command, screen):
     done = subprocess.run([sys.executable, "-c", FIRST_FRAME_IMPORTS, command], capture_output=True, text=True, timeout=120)
     assert done.stdout.strip().splitlines()[-1:] == [f"{screen} []"], done.stderr
 

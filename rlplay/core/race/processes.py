@@ -4,10 +4,8 @@
 from __future__ import annotations
 
 import contextlib
-import multiprocessing
 import os
 import signal
-import subprocess
 import sys
 import time
 from typing import Any, Iterator, Sequence
@@ -16,7 +14,13 @@ CLOSE_TIMEOUT = 0.4  # seconds the workers get to exit before they are terminate
 _semaphores = False  # whether this process made any (a queue): the resource tracker has them to clean up
 
 
+# multiprocessing and subprocess are imported where used: the playground starts its worker only
+# after its first frame, which should not wait for them (~7 ms of `rlplay`'s start here).
+
+
 def spawn_context() -> Any:
+    import multiprocessing
+
     return multiprocessing.get_context("spawn")  # never fork a process that may hold torch's threads
 
 
@@ -54,6 +58,8 @@ class Child:
         return self.popen.poll() is None
 
     def join(self, timeout: float | None = None) -> None:
+        import subprocess
+
         try:
             self.popen.wait(timeout)
         except subprocess.TimeoutExpired:
@@ -96,6 +102,8 @@ def start_python(code: str, args: Sequence[str], pass_fds: Sequence[int]) -> Chi
     parent's). Not multiprocessing's spawn: its machinery (the resource tracker, a process of its
     own; the parent's __main__ run again in the child) cost the playground's start ~0.2 s of CPU.
     ``sys.path`` is the child's own: what it needs of the parent's, the parent sends."""
+    import subprocess
+
     with real_stderr():
         return Child(subprocess.Popen([sys.executable, "-c", code, *args], stdin=subprocess.DEVNULL,
                                       pass_fds=tuple(pass_fds), close_fds=True))
@@ -138,7 +146,8 @@ def end_tracker() -> None:
     own exit closes its pipe. A race's queue holds semaphores, whose unregistering at exit would
     start a new tracker: after a race it is left be.
     """
-    if _semaphores or multiprocessing.active_children():
+    multiprocessing = sys.modules.get("multiprocessing")  # never imported: no tracker, no child of its
+    if multiprocessing is None or _semaphores or multiprocessing.active_children():
         return
     from multiprocessing import resource_tracker
 
