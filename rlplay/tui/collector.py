@@ -3,8 +3,8 @@
 A Textual app holds some 300,000 objects that live as long as it does (its widgets, styles and
 caches, the session's proxy), and a frame makes tens of thousands of short-lived ones. With
 Python's defaults the collector ran about 150 times a second while training, and every second or
-so a full collection walked them all: 130 ms on a 120 × 120 maze here (frames.py in
-benchmarks/ui_throughput.py's notes), the longest gaps between redraws. Freezing what lives for
+so a full collection walked them all: 130 ms on a 120 × 120 maze here, the longest gaps between
+redraws (benchmarks/ui_gaps.py shows what fills each gap). Freezing what lives for
 good moves it out of every collection, and collecting the young less often costs little memory:
 what a frame makes is freed by reference counting, not by the collector.
 """

@@ -15,7 +15,7 @@ _semaphores = False  # whether this process made any (a queue): the resource tra
 
 
 # multiprocessing and subprocess are imported where used: the playground starts its worker only
-# after its first frame, which should not wait for them (~7 ms of `rlplay`'s start here).
+# after its first frame, which should not wait for them (3% of the instructions before it).
 
 
 def spawn_context() -> Any:
