@@ -58,6 +58,8 @@ def hand_episodes(n: int):
         for _ in range(n):
             await pilot.press("e")
             pilot.app.race.settle()
+        # Even with no episode: until the workers' first update the worlds draw no agent.
+        pilot.app.race.settle()
         pilot.app.screen.poll(force=True)
         await pilot.pause()
 
