@@ -84,6 +84,29 @@ def test_stop_at_stops_at_its_own_level_not_at_solved(tmp_path):
         parse_scene(load_scene("cliff").text.replace("[train]", "[train]\nstop_at = -13.0"), "x.toml", "x")
 
 
+def test_keep_from_keeps_only_evaluations_at_its_level_and_cuts_poor_ones_short():
+    from rlplay.core.run.evaluation import EvalPlan, Evaluations
+
+    def evals(keep_from):
+        return Evaluations(EvalPlan(every=100, episodes=100, solved=475.0, keep_best=True, keep_from=keep_from,
+                                    max_return=500.0))
+
+    for keep_from in (None, 475.0):
+        e = evals(keep_from)
+        e.add([150.0] * 100, 100, 5, {"w": 1})
+        # A poor policy's first wave: with no level, it could still beat the poor best kept and plays on.
+        assert e.decided([20.0] * 10) is (keep_from is not None)
+        assert (e.kept is None) is (keep_from is not None)  # 150 kept only where there is no level
+        e.add([480.0] * 100, 200, 9, {"w": 2})
+        assert e.kept.mean == 480.0 and e.best_state == {"w": 2}
+        e.add([470.0] * 100, 300, 12, {"w": 3})
+        assert e.kept.mean == 480.0  # not better: the kept one stays
+    with pytest.raises(SceneError, match="train.keep_from.*keep_best"):
+        parse_scene(load_scene("cliff").text.replace("[train]", "[train]\nkeep_from = -17.0"), "x.toml", "x")
+    text = load_scene("cliff").text.replace("[train]", "[train]\neval_every = 500\nkeep_best = true\nkeep_from = -17.0")
+    assert eval_plan(parse_scene(text, "x.toml", "x")).keep_from == -17.0
+
+
 def _wrecking(budget: int, session: Session):
     """An on_episode hook that wrecks the Q-table as the last episode ends: a worse final state."""
     def hook(record):

@@ -42,6 +42,7 @@ class EvalPlan:
     stop_on_solved: bool = False
     stop_at: float | None = None  # the level that stops training, where not ``solved`` (a margin above it)
     keep_best: bool = False
+    keep_from: float | None = None  # keep-best keeps only an evaluation at or above this level (None: any)
     max_return: float | None = None  # the most one episode can return (None: every evaluation plays all its episodes)
 
 
@@ -49,7 +50,7 @@ def eval_plan(scene: Scene, **changes: Any) -> EvalPlan:
     """The scene's evaluation plan, with ``changes`` (None values ignored) on top."""
     plan = {"every": scene.eval_every, "episodes": scene.checkpoint_episodes or scene.eval_episodes or 10,
             "solved": scene.solved, "stop_on_solved": scene.stop_on_solved, "stop_at": scene.stop_at,
-            "keep_best": scene.keep_best, "max_return": scene.max_return}
+            "keep_best": scene.keep_best, "keep_from": scene.keep_from, "max_return": scene.max_return}
     plan.update({k: v for k, v in changes.items() if v is not None})
     return EvalPlan(**plan)
 
@@ -122,9 +123,7 @@ class Evaluations:
             self.stop_level_reached = True
         if self.best is None or mean > self.best.mean:
             self.best = record
-        # Against the kept one, not the best: keep_best turned on after a best that cannot be beaten
-        # (a solved grid's -8) still keeps an agent.
-        if plan.keep_best and state is not None and (self.kept is None or mean > self.kept.mean):
+        if plan.keep_best and state is not None and self._may_keep(mean):
             self.best_state = copy.deepcopy(dict(state))  # tensors and arrays copied, not shared
             self.best_counters = (episodes, steps)
             self.kept = record
@@ -144,8 +143,15 @@ class Evaluations:
         ceiling = (sum(returns) + (plan.episodes - len(returns)) * plan.max_return) / plan.episodes
         may_solve = plan.solved is not None and self.solved_at_steps is None and ceiling >= plan.solved
         may_solve |= plan.stop_at is not None and not self.stop_level_reached and ceiling >= plan.stop_at
-        may_be_kept = plan.keep_best and (self.kept is None or ceiling > self.kept.mean)
+        may_be_kept = plan.keep_best and self._may_keep(ceiling)
         return not (may_solve or may_be_kept)
+
+    def _may_keep(self, mean: float) -> bool:
+        # Against the kept one, not the best: keep_best turned on after a best that cannot be beaten
+        # (a solved grid's -8) still keeps an agent. Below keep_from an evaluation is never kept, so a
+        # poor one stops at its first wave rather than playing on to beat a poor best.
+        keep_from = self.plan.keep_from
+        return (keep_from is None or mean >= keep_from) and (self.kept is None or mean > self.kept.mean)
 
     @property
     def stop_now(self) -> bool:

@@ -102,6 +102,7 @@ class Scene:
     stop_on_solved: bool = False  # stop training at the first evaluation that reaches `solved`
     stop_at: float | None = None  # ... or this level instead, a margin above `solved` (None: `solved`)
     keep_best: bool = False  # keep the best evaluation's learned state and end with it
+    keep_from: float | None = None  # ... only an evaluation at or above this level (None: any)
     max_return: float | None = None  # the most one episode can return: lets an evaluation stop once decided
     evaluation: str = "greedy"  # how evaluation acts: "greedy", or "sampled" from the policy (a stochastic optimum)
     challenge: Any = None  # a world.challenge.Challenge: targets to meet (None: no challenge)
@@ -200,7 +201,8 @@ def parse_scene(text: str, source: str, name: str, *, light: bool = False) -> Sc
     agent_table.pop("algo")
     train = r.get(data, "train", dict, default={})
     r.keys("train.", train, ("episodes", "steps", "eval_episodes", "solved", "eval_every", "checkpoint_episodes",
-                             "stop_on_solved", "stop_at", "keep_best", "evaluation", "max_return"))
+                             "stop_on_solved", "stop_at", "keep_best", "keep_from", "evaluation",
+                             "max_return"))
     scene = Scene(
         name=name, title=title, description=description, source=source, text=text, env=env,
         algo=algo, agent=agent_table, seed=seed, max_steps=max_steps,
@@ -213,6 +215,7 @@ def parse_scene(text: str, source: str, name: str, *, light: bool = False) -> Sc
         stop_on_solved=r.get(train, "stop_on_solved", bool, prefix="train.", default=False),
         stop_at=r.get(train, "stop_at", float, prefix="train.", default=None),
         keep_best=r.get(train, "keep_best", bool, prefix="train.", default=False),
+        keep_from=r.get(train, "keep_from", float, prefix="train.", default=None),
         max_return=r.get(train, "max_return", float, prefix="train.", default=None),
         evaluation=r.get(train, "evaluation", str, prefix="train.", default="greedy", choices=EVALUATIONS),
     )
@@ -222,6 +225,8 @@ def parse_scene(text: str, source: str, name: str, *, light: bool = False) -> Sc
         r.fail("train.stop_on_solved", "needs train.solved, the level an evaluation must reach")
     if scene.stop_at is not None and not scene.stop_on_solved:
         r.fail("train.stop_at", "needs train.stop_on_solved = true (it is the level that stops training)")
+    if scene.keep_from is not None and not scene.keep_best:
+        r.fail("train.keep_from", "needs train.keep_best = true (it is the level an evaluation must reach to be kept)")
     if (scene.stop_on_solved or scene.keep_best) and scene.eval_every is None:
         r.fail("train.stop_on_solved" if scene.stop_on_solved else "train.keep_best",
                "needs train.eval_every, the env steps between evaluations")
