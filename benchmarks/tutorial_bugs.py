@@ -7,14 +7,19 @@ the state kept), with ``--stop-on-solved`` so runs that solve stop there. Report
 runs whose final 100-episode greedy mean reaches 475 (the solve rate), the median best greedy
 checkpoint mean, the median final mean and the median env steps to the first solve.
 
-    python benchmarks/tutorial_bugs.py --random-seeds 20 --workers 2
+    python benchmarks/tutorial_bugs.py --random-seeds 20 --workers 2 --out bugs.jsonl
     python benchmarks/tutorial_bugs.py --seeds 11 12 --only fixed bug_replay_of_one
+
+With ``--out``, each finished run is a line of that file and the seeds are its first line: run the
+same command again after a stop and it goes on from there (140 runs are hours on two cores).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
+import os
 import random
 import statistics
 import sys
@@ -60,6 +65,15 @@ def table(rows: list[dict], settings: list[str]) -> None:
               f"  {fmt(median([r['final'] for r in mine]), '.1f'):>12}  {fmt(median([r['solved_at'] for r in mine]), ',.0f'):>16}  {failing}")
 
 
+def read_out(path: str | None) -> tuple[list[dict], list[int] | None]:
+    """The runs already in ``path`` and its seeds (None: no such file yet)."""
+    if not path or not os.path.exists(path):
+        return [], None
+    with open(path) as f:
+        lines = [json.loads(line) for line in f if line.strip()]
+    return [r for r in lines[1:] if "setting" in r], lines[0]["seeds"]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", nargs="+", type=int)
@@ -67,20 +81,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="+", choices=list(SETTINGS), help="these settings only")
     ap.add_argument("--steps", type=int, help="a budget of env steps other than the preset's")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--out", metavar="FILE.jsonl", help="keep each run here; run again to go on where it stopped")
     args = ap.parse_args(argv)
-    seeds = args.seeds or sorted(random.SystemRandom().sample(range(100, 100_000), args.random_seeds))
+    done, kept_seeds = read_out(args.out)
+    seeds = kept_seeds or args.seeds or sorted(random.SystemRandom().sample(range(100, 100_000), args.random_seeds))
     settings = args.only or list(SETTINGS)
     print(f"{PRESET}; seeds ({len(seeds)}): {' '.join(map(str, seeds))}", flush=True)
-    jobs = [(setting, seed, args.steps) for seed in seeds for setting in settings]
-    rows = []
+    if args.out and kept_seeds is None:
+        with open(args.out, "w") as f:
+            f.write(json.dumps({"seeds": seeds}) + "\n")
+    rows = [r for r in done if r["setting"] in settings]
+    have = {(r["setting"], r["seed"]) for r in rows}
+    jobs = [(setting, seed, args.steps) for seed in seeds for setting in settings if (setting, seed) not in have]
+    if rows:
+        print(f"{len(rows)} runs already in {args.out}; {len(jobs)} to go", flush=True)
     t0 = time.perf_counter()
     with mp.get_context("spawn").Pool(args.workers, maxtasksperchild=1) as pool:
         for r in pool.imap_unordered(run_one, jobs):
             rows.append(r)
+            if args.out:
+                with open(args.out, "a") as f:  # one line per run: a stop loses only the runs under way
+                    f.write(json.dumps(r) + "\n")
             print(f"{r['setting']:<32} seed {r['seed']:>6}  solved_at {fmt(r['solved_at'], ',d'):>7}  best {fmt(r['best'], '.1f'):>6}"
                   f"  final {fmt(r['final'], '.1f'):>6}  {'ok' if r['ok'] else 'FAILS'}  {r['steps']:,} steps in {r['seconds']:.0f} s", flush=True)
     table(rows, settings)
-    print(f"\n{len(rows)} runs in {time.perf_counter() - t0:.0f} s with {args.workers} worker(s)")
+    print(f"\n{len(jobs)} runs in {time.perf_counter() - t0:.0f} s with {args.workers} worker(s), {len(rows)} in the table")
     return 0
 
 
