@@ -117,9 +117,9 @@ def test_with_max_return_a_decided_evaluation_plays_fewer_episodes_and_none_solv
     run_training(spec, metrics=str(path))
     evals = [json.loads(line) for line in path.read_text().splitlines() if line.startswith('{"eval"')]
     short = [e for e in evals if e["eval_episodes"] < 20]
-    if not keep_best:  # with keep-best, a run still improving makes every evaluation a possible best
-        assert short, "an early, poor DQN's evaluations are decided after the first ten episodes"
+    # With keep-best too: the preset keeps only an evaluation at 475 or more (keep_from), so a poor
+    # one cannot become the best kept and is decided as early.
+    assert load_scene("cartpole").keep_from == 475.0
+    assert short, "an early, poor DQN's evaluations are decided after the first ten episodes"
     assert all(e["eval_episodes"] % 10 == 0 and not e["solved"] and e["mean_return"] < 475 for e in short)
     assert all(e["solved"] is False or e["eval_episodes"] == 20 for e in evals)
-    for e in short if keep_best else ():  # never the one kept: at most the best before it
-        assert e["mean_return"] <= max(b["mean_return"] for b in evals if b["eval"] < e["after_eval"])
