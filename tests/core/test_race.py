@@ -57,6 +57,13 @@ def test_hand_steps_settings_and_closing():
     field = contestants(SweepSpec.from_scene(grid_scene(), algos=("q-learning", "sarsa"), seeds=(0, 1, 2)))
     race = Race(field, workers=2)
     try:
+        # Before a worker's first word (nothing taken in yet): the untrained model at its start, as
+        # that first word shows it, not a world with no agent on it.
+        before = race.view(1)[1]
+        race.settle()
+        first = race.view(1)[1]
+        assert before["obs"] == first["obs"] == race.models[1].obs and before["trail"] == first["trail"]
+        assert (before["view"].values == first["view"].values).all()
         race.hand("episode")
         race.settle()
         assert [s.episodes for s in race.states] == [1] * 6

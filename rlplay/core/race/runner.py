@@ -290,8 +290,13 @@ class Race:
         return self.runs_of(contestant)[0].markers
 
     def view(self, contestant: int) -> tuple[int, Mapping[str, Any] | None]:
-        """(seed, world view) of the seed the contestant shows."""
+        """(seed, world view) of the seed the contestant shows; before its worker's first word, the
+        contestant's untrained model at its start (as that first word will show it), not an empty world."""
         run = self.states[self.members[contestant][self.watched[contestant]]]
+        if run.view is None and run.steps == 0:
+            from rlplay.core.race.worker import world_view
+
+            return run.seed, world_view(self.models[contestant])
         return run.seed, run.view
 
     def alive(self) -> list[int]:

@@ -146,10 +146,14 @@ class _Run:
         if markers != self.sent_markers:
             update["markers"] = self.sent_markers = markers
         if with_view:
-            # What a world view draws (values, arrows, ...), without the Q-table it does not.
-            view = replace(session.agent.view(session.obs), q_table=None, current={}, stats={})
-            update["view"] = {"obs": session.obs, "trail": tuple(session.trail), "view": view}
+            update["view"] = world_view(session)
         return update
+
+
+def world_view(session: Session) -> dict[str, Any]:
+    """What a race's world draws of a session (values, arrows, ...), without the Q-table it does not."""
+    view = replace(session.agent.view(session.obs), q_table=None, current={}, stats={})
+    return {"obs": session.obs, "trail": tuple(session.trail), "view": view}
 
 
 def work(worker: int, runs: list[tuple[int, RunSpec, str | None]], commands: Any, results: Any) -> None:
