@@ -128,13 +128,15 @@ def test_live_settings_reach_the_agent():
     session = Session(load_scene("cartpole-ppo"), params={"hidden_units": 16, "n_steps": 64, "n_epochs": 4}, seed=0)
     session.run(steps=64)
     opt = session.agent.optimiser
-    changes = {"lr": 1.5e-4, "clip_range": 1e-4, "entropy_coef": 0.05, "gamma": 0.9, "gae_lambda": 0.5}
+    # lr up from the preset's 1e-3: steps large enough that the tiny clip range bites (at 1.5e-4 some
+    # ratios moved less than 1e-4, and the share clipped depended on the preset's λ).
+    changes = {"lr": 2e-3, "clip_range": 1e-4, "entropy_coef": 0.05, "gamma": 0.9, "gae_lambda": 0.5}
     for name, value in changes.items():
         session.set_hyperparameter(name, value)
     session.run(steps=64)
     cfg = session.agent.config
     assert {name: getattr(cfg, name) for name in changes} == changes
-    assert all(g["lr"] == 1.5e-4 for g in opt.param_groups) and session.agent.optimiser is opt
+    assert all(g["lr"] == 2e-3 for g in opt.param_groups) and session.agent.optimiser is opt
     # A clip range this small clips nearly every ratio after the first gradient step of four.
     assert session.agent.last_stats["clip_fraction"] > 0.5
 
