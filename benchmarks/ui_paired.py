@@ -25,6 +25,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -118,8 +119,8 @@ def main() -> None:
     cases = [(f"{n}x{n} maze", open_maze_scene(int(n)), "q-learning", "v") for n in args.sizes.split(",") if n]
     if args.cliff:
         cases.append(("cliff", load_scene("cliff"), "q-learning", "v"))
-    if args.dqn:
-        cases.append(("cartpole", load_scene("cartpole"), "dqn", "i"))
+    if args.dqn:  # trained flat out for as long as it is measured: not stopped at its solve (490)
+        cases.append(("cartpole", replace(load_scene("cartpole"), stop_on_solved=False, stop_at=None), "dqn", "i"))
     print(f"load average before: {os.getloadavg()[0]:.2f}; {args.pairs} pairs of {args.window:g} s windows per case")
     print(f"  {'case':<14} {'algo':<10} {'playground/headless: q1  median  q3':>36}  {'headless steps/s (range)':>26}  key->screen p50 / max")
     for name, scene, algo, key in cases:
