@@ -122,6 +122,9 @@ class Agent(ABC):
     # Learns about the policy it runs: an action someone else chose is learned from all the same,
     # but the estimate is no longer of its own policy (the inspector says so).
     on_policy: ClassVar[bool] = False
+    # Set by a session training for a UI, told (done, total) after each gradient step of a long
+    # round, so the round can be shown while it runs (rlplay.core.run.snapshot.learning_progress).
+    progress: Any = None
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         self.world = world

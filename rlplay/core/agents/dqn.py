@@ -195,7 +195,11 @@ class DQN(DeepAgent):
             note = f"stored in replay; learning starts in {waiting} steps" if waiting >= 0 else "stored in replay, no update this step"
             return Update("stored", note=note, bug_note=self._truncation_note(t) if t.truncated and cfg.bug_truncation_ends else "")
         q_before = float(self.forward("q", t.obs)[t.action])
-        losses = [self._gradient_step() for _ in range(cfg.gradient_steps)]
+        losses = []
+        for i in range(cfg.gradient_steps):
+            losses.append(self._gradient_step())
+            if self.progress is not None:  # the playground shows the round as it goes
+                self.progress(i + 1, cfg.gradient_steps)
         loss = float(np.mean(losses))
         self.check_finite(loss)
         self.last_loss = loss

@@ -28,7 +28,7 @@ from rlplay.core.run.evaluation import CHECKPOINT, FINAL, EvalPlan, EvalRecord, 
 from rlplay.core.run.greedy import EVAL_CAP, play_greedy, play_until_decided
 from rlplay.core.run.metrics import EpisodeRecord, RunStats
 from rlplay.core.run.restarts import restart_if_stalled
-from rlplay.core.run.snapshot import Snapshot, StepResult, frozen
+from rlplay.core.run.snapshot import Snapshot, StepResult, frozen, learning_progress
 from rlplay.core.run.user_code import Failure, raised, retry
 from rlplay.core.world.scenes import Scene
 
@@ -167,6 +167,7 @@ class Session:
         """
         should_stop = _stopper(stop)
         period = 1.0 / publish_hz if publish_hz > 0 else math.inf
+        self.agent.progress = learning_progress(self, should_stop, period) if publish_hz > 0 else None
         nap = threading.Event().wait
         evals = self.evaluations
         start_steps, start_episodes = self.total_steps, self.stats.episodes
@@ -220,7 +221,7 @@ class Session:
         elapsed = time.perf_counter() - t0 - (evals.seconds - eval_seconds_before)
         if done and elapsed > 0:
             self._rate = done / elapsed
-        self.snapshot = self._make_snapshot(None)
+        self.snapshot, self.agent.progress = self._make_snapshot(None), None
         return self.total_steps - start_steps
 
     # --- hyperparameters -------------------------------------------------------------------

@@ -6,8 +6,9 @@ read them, so they hold copies, and their arrays are read-only.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Mapping, NamedTuple
+import time
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
@@ -15,6 +16,9 @@ from rlplay.core.agents.base import AgentView, Transition, Update
 from rlplay.core.optimum import Optimum, Report
 from rlplay.core.run.evaluation import EvalRecord
 from rlplay.core.run.metrics import EpisodeRecord
+
+if TYPE_CHECKING:
+    from rlplay.core.run.session import Session
 
 
 class StepResult(NamedTuple):
@@ -60,6 +64,7 @@ class Snapshot:
     kept_eval: EvalRecord | None = None  # the evaluation whose state is kept: what save(best=True) writes
     optimum: Optimum | None = None  # the world's exact optimum, once found (found beside training: OptimumSearch)
     optimum_report: Report | None = None  # the greedy policy against it, while ``report_optimum`` is on
+    learning: tuple[int, int] | None = None  # (gradient steps done, of how many) in a round under way
 
 
 def frozen(obs: Any) -> Any:
@@ -69,3 +74,22 @@ def frozen(obs: Any) -> Any:
         out.flags.writeable = False
         return out
     return obs
+
+
+def learning_progress(session: Session, check: Callable[[], bool], period: float) -> Callable[[int, int], None]:
+    """An agent's ``progress`` while ``session`` trains for a UI: during a long gradient round (DQN's
+    128 steps: 150–300 ms here) the world does not move, so no snapshot would come. Every
+    ``period`` the last snapshot is published again saying how far the round is, through ``check``
+    (the trainer's own check, which sends it). Its answer waits for the round's end: what is
+    learned never depends on it."""
+    last = time.perf_counter()
+
+    def progress(done: int, total: int) -> None:
+        nonlocal last
+        now = time.perf_counter()
+        if now - last >= period and done < total:
+            last = now
+            session.snapshot = replace(session.snapshot, learning=(done, total))
+            check()
+
+    return progress

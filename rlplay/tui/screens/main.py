@@ -178,7 +178,7 @@ class MainScreen(CommandScreen):
         running = app.engine.training
         try:
             self.found.one(StatusBar).finding_optimum = app.engine.optimum_search.busy
-            if snap.version == self._version and running == self._was_running and not force:
+            if (snap.version, snap.learning) == self._version and running == self._was_running and not force:
                 return
             self._draw(snap, running)
         except NoMatches:
@@ -186,7 +186,7 @@ class MainScreen(CommandScreen):
 
     def _draw(self, snap: "Snapshot", running: bool) -> None:
         status = self.found.one(StatusBar)
-        self._version, self._was_running = snap.version, running
+        self._version, self._was_running = (snap.version, snap.learning), running  # learning: a round's progress
         self.redraws.append(time.perf_counter())
         status.running, status.speed = running, self.rl_app.speed
         status.show(snap)

@@ -38,7 +38,7 @@ class StatusBar(Widget):
 
     def show(self, snap: Any) -> None:
         fields = (snap.episodes, snap.steps, snap.last_return, snap.mean_return_100, snap.epsilon,
-                  round(snap.steps_per_second) if self.running else None)
+                  round(snap.steps_per_second) if self.running else None, getattr(snap, "learning", None))
         evals = eval_fields(snap)
         if fields != self._fields or evals != self._evals:
             self._fields, self._evals = fields, evals
@@ -48,7 +48,7 @@ class StatusBar(Widget):
     def render(self) -> Text:
         if not self._fields:
             return Text("")
-        episodes, steps, last, mean, epsilon, rate = self._fields
+        episodes, steps, last, mean, epsilon, rate, learning = self._fields
         text = Text(no_wrap=True, overflow="ellipsis")
         if self.running:
             text.append(" ▶ running ", "bold black on rgb(90,200,110)")
@@ -63,6 +63,8 @@ class StatusBar(Widget):
             ("mean100", fmt(mean)), ("ε", fmt(epsilon) if epsilon is not None else "–"),
             ("steps/s", f"{rate:,}" if rate is not None else "–"),
         ] + ([("speed", speed_label(self.speed))] if self.speed is None else [])
+        if learning is not None:  # a gradient round under way: the world waits for it
+            parts.append(("learning", f"{learning[0]}/{learning[1]}"))
         for name, value in parts:
             text.append(f"  {name} " if name != "Episode" else f" {name} ", "dim")
             text.append(value, "bold")
