@@ -3,7 +3,9 @@ the fixed preset, on seeds drawn at random (printed) — Spinning Up's silent fa
 
 Every run is ``rlplay train cartpole-tutorial --seed S [--set BUG=true]`` in-process, through
 :func:`run_training` (the preset's own evaluations, keep-best, its 100-episode final evaluation of
-the state kept), with ``--stop-on-solved`` so runs that solve stop there. Reported per setting:
+the state kept), with ``--stop-on-solved`` so runs that solve stop there (``--no-stop``: the whole
+budget, as the preset itself trains: a first look at 475 on 20 episodes can be a marginal policy,
+so the stop costs a solve now and then, the fixed preset's too). Reported per setting:
 runs whose final 100-episode greedy mean reaches 475 (the solve rate), the median best greedy
 checkpoint mean, the median final mean and the median env steps to the first solve.
 
@@ -31,12 +33,12 @@ CLASSICS = ("bug_no_target_network", "bug_replay_of_one")
 SETTINGS = {"fixed": (), **{name: (name,) for name in TUTORIAL + CLASSICS}, "tutorial's three": TUTORIAL}
 
 
-def run_one(job: tuple[str, int, int | None]) -> dict:
+def run_one(job: tuple[str, int, int | None, bool]) -> dict:
     from rlplay.core.run.training import RunSpec, run_training
 
-    setting, seed, steps = job
+    setting, seed, steps, stop = job
     bugs = tuple((name, f"--set {name}", "true") for name in SETTINGS[setting])
-    spec = RunSpec.from_scene(PRESET, seed=seed, settings=bugs, stop_on_solved=True, steps=steps)
+    spec = RunSpec.from_scene(PRESET, seed=seed, settings=bugs, stop_on_solved=stop, steps=steps)
     t0 = time.perf_counter()
     s = run_training(spec)
     return {"setting": setting, "seed": seed, "solved_at": s["solved_at_steps"], "best": s["best_eval_mean_return"],
@@ -80,6 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--random-seeds", type=int, default=20, metavar="N", help="N seeds drawn at random (printed)")
     ap.add_argument("--only", nargs="+", choices=list(SETTINGS), help="these settings only")
     ap.add_argument("--steps", type=int, help="a budget of env steps other than the preset's")
+    ap.add_argument("--no-stop", dest="stop", action="store_false",
+                    help="train the whole budget as the preset does (default: stop at the first look at 475)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", metavar="FILE.jsonl", help="keep each run here; run again to go on where it stopped")
     args = ap.parse_args(argv)
@@ -92,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             f.write(json.dumps({"seeds": seeds}) + "\n")
     rows = [r for r in done if r["setting"] in settings]
     have = {(r["setting"], r["seed"]) for r in rows}
-    jobs = [(setting, seed, args.steps) for seed in seeds for setting in settings if (setting, seed) not in have]
+    jobs = [(setting, seed, args.steps, args.stop) for seed in seeds for setting in settings if (setting, seed) not in have]
     if rows:
         print(f"{len(rows)} runs already in {args.out}; {len(jobs)} to go", flush=True)
     t0 = time.perf_counter()
