@@ -33,38 +33,83 @@ def seeded(seed: int) -> Iterator[None]:
         yield
 
 
+ACTIVATIONS = {"relu": (nn.ReLU, torch.relu, lambda x: np.maximum(x, 0.0)), "tanh": (nn.Tanh, torch.tanh, np.tanh)}
+
+
 class MLP(nn.Sequential):
-    """An nn.Sequential of Linear and ReLU layers (the same layers, saved under the same keys) whose
-    forward calls the layers' functions directly: the same operations in the same order, so the
-    same numbers, without a module call per layer (most of a small network's forward on CPU).
+    """An nn.Sequential of Linear and activation layers (the same layers, saved under the same keys)
+    whose forward calls the layers' functions directly: the same operations in the same order, so
+    the same numbers, without a module call per layer (most of a small network's forward on CPU).
     Calling it is its forward: no hooks are ever set on these networks, and looking for them
     was a tenth of acting's cost."""
 
+    activation = "relu"
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        linear, relu = nn.functional.linear, torch.relu
+        linear, act = nn.functional.linear, ACTIVATIONS[self.activation][1]
         for layer in self._modules.values():
-            p = layer._parameters  # a Linear's weight and bias (ReLU has none), without Module.__getattr__
-            x = linear(x, p["weight"], p["bias"]) if p else relu(x)
+            p = layer._parameters  # a Linear's weight and bias (an activation has none), without Module.__getattr__
+            x = linear(x, p["weight"], p["bias"]) if p else act(x)
         return x
 
     __call__ = forward
 
+    def numpy_forward(self) -> "NumpyForward":
+        """This network's forward in numpy, on its own weights (views: always the current ones)."""
+        return NumpyForward(self)
 
-def mlp(n_in: int, units: int, layers: int, n_out: int, out_scale: float = 1.0) -> nn.Sequential:
-    """``layers`` hidden ReLU layers of ``units`` each; the output layer's weights scaled by ``out_scale``."""
+
+class NumpyForward:
+    """An MLP's forward computed by numpy on views of its parameters, for acting and evaluating.
+
+    A batch of one through torch is mostly per-operation overhead (18 µs of a PPO step's 107);
+    numpy does the same three small matrix products in a third of that. The views share memory
+    with the parameters, which the optimiser changes in place, so they never go stale; whoever
+    replaces a parameter tensor (a new network) makes a new NumpyForward. float32 as torch, but a
+    different matrix kernel: the outputs agree to about 1e-7, not bit for bit."""
+
+    def __init__(self, net: MLP) -> None:
+        linears = [m for m in net if isinstance(m, nn.Linear)]
+        self.layers = [(m.weight.detach().numpy().T, m.bias.detach().numpy()) for m in linears]
+        self.act = ACTIVATIONS[net.activation][2]
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Outputs for float32 inputs: one row (n_in,) or rows (n, n_in)."""
+        last = len(self.layers) - 1
+        for i, (w_t, b) in enumerate(self.layers):
+            x = x @ w_t + b
+            if i < last:
+                x = self.act(x)
+        return x
+
+
+def mlp(n_in: int, units: int, layers: int, n_out: int, out_scale: float = 1.0, activation: str = "relu",
+        init: str = "torch") -> MLP:
+    """``layers`` hidden layers of ``units`` each, then a linear output layer.
+
+    ``init``: "torch" (PyTorch's default), the output layer's weights then scaled by ``out_scale``;
+    or "orthogonal", as SB3's and CleanRL's PPO: orthogonal weights of gain √2 in the hidden layers
+    and ``out_scale`` in the output layer (0.01 starts a policy near uniform), biases 0."""
     mods: list[nn.Module] = []
     width = n_in
     for _ in range(layers):
-        mods += [nn.Linear(width, units), nn.ReLU()]
+        mods += [nn.Linear(width, units), ACTIVATIONS[activation][0]()]
         width = units
     head = nn.Linear(width, n_out)
-    if out_scale != 1.0:
-        # A small last layer starts a policy near uniform (and a critic near zero).
-        with torch.no_grad():
+    mods.append(head)
+    with torch.no_grad():
+        if init == "orthogonal":
+            for m in mods:
+                if isinstance(m, nn.Linear):
+                    nn.init.orthogonal_(m.weight, out_scale if m is head else math.sqrt(2))
+                    m.bias.zero_()
+        elif out_scale != 1.0:
+            # A small last layer starts a policy near uniform (and a critic near zero).
             head.weight.mul_(out_scale)
             head.bias.zero_()
-    mods.append(head)
-    return MLP(*mods)
+    net = MLP(*mods)
+    net.activation = activation
+    return net
 
 
 def adam(params: Iterable[nn.Parameter], lr: float) -> torch.optim.Adam:

@@ -25,6 +25,10 @@ class DeepConfig:
     gamma: float = hp(0.99, "Discount factor γ for future rewards.", low=0.0, high=1.0)
     hidden_units: int = hp(64, "Units in each hidden layer of the network(s).", low=1, high=4096, live=False)
     hidden_layers: int = hp(2, "Number of hidden layers of the network(s).", low=0, high=8, live=False)
+    activation: str = hp("relu", "The hidden layers' nonlinearity: relu, or tanh (SB3's default for PPO and A2C).",
+                         choices=("relu", "tanh"), live=False)
+    init: str = hp("torch", "Initial weights: torch's default, or orthogonal (SB3's and CleanRL's PPO).",
+                   choices=("torch", "orthogonal"), live=False)
     threads: int = hp(1, "Threads torch may use (one is as fast as two for these small networks).", low=1, high=64, live=False)
 
     def check(self) -> None:
@@ -61,6 +65,15 @@ class DeepAgent(Agent):
         record = self.record_internals
         type(self).__init__(self, self.world, self.config, seed)
         self.record_internals = record
+
+    def network(self, n_out: int, out_scale: float = 1.0) -> Any:
+        """A new network from the observation to ``n_out`` outputs, shaped by the settings
+        (hidden_units, hidden_layers, activation, init); call it inside ``_torch.seeded``."""
+        from rlplay.core.agents import _torch
+
+        cfg = self.config
+        return _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, n_out, out_scale,
+                          activation=cfg.activation, init=cfg.init)
 
     # --- hyperparameters -------------------------------------------------------------------
     def config_changed(self, name: str) -> None:
@@ -156,9 +169,10 @@ class PolicyAgent(DeepAgent):
         cfg = config
         with _torch.seeded(self.torch_seed):
             # A small last layer starts the policy near uniform.
-            self.networks["policy"] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions, out_scale=0.01)
+            self.networks["policy"] = self.network(self.n_actions, out_scale=0.01)
             if with_value:
-                self.networks[self.value_name] = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, 1)
+                self.networks[self.value_name] = self.network(1)
+        self.policy_numpy = self.networks["policy"].numpy_forward()  # acting and evaluating, one row or a few
         self.params = [p for net in self.networks.values() for p in net.parameters()]
         self.optimiser = _torch.adam(self.params, cfg.lr)
         self.last_stats: dict[str, Any] = {}
@@ -235,9 +249,15 @@ class PolicyAgent(DeepAgent):
         values = self.forward_every_state(self.value_name) if self.value_name in self.networks else None
         return None if values is None else values[:, 0]
 
+    def logits(self, obs: Any) -> np.ndarray:
+        """The policy's logits for one observation (numpy, float32)."""
+        if self.codec.discrete:
+            return self.forward("policy", obs)
+        return self.policy_numpy(np.asarray(obs, dtype=np.float32).reshape(self.codec.dim))
+
     def probs(self, obs: Any) -> np.ndarray:
         # The ufuncs' reductions that ndarray.max and .sum call, without their Python layers (once a step).
-        logits = self.forward("policy", obs).astype(np.float64)
+        logits = self.logits(obs).astype(np.float64)
         e = np.exp(logits - np.maximum.reduce(logits))
         return e / np.add.reduce(e)
 
@@ -248,10 +268,13 @@ class PolicyAgent(DeepAgent):
         return min(int(at), self.n_actions - 1)
 
     def greedy(self, obs: Any) -> int:
-        return int(np.argmax(self.forward("policy", obs)))
+        return int(np.argmax(self.logits(obs)))
 
     def greedy_batch(self, observations: list[Any]) -> list[int]:
-        return self.forward_batch("policy", observations).argmax(axis=1).tolist()
+        if self.codec.discrete:
+            return self.forward_batch("policy", observations).argmax(axis=1).tolist()
+        rows = np.asarray(observations, dtype=np.float32).reshape(len(observations), self.codec.dim)
+        return self.policy_numpy(rows).argmax(axis=1).tolist()
 
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:  # small tables: all of it
         current: dict[str, Any] = {}

@@ -114,8 +114,8 @@ class DQN(DeepAgent):
 
         cfg = config
         with _torch.seeded(self.torch_seed):
-            self.q_net = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions)
-            self.target_net = _torch.mlp(self.codec.dim, cfg.hidden_units, cfg.hidden_layers, self.n_actions)
+            self.q_net = self.network(self.n_actions)
+            self.target_net = self.network(self.n_actions)
         self.target_net.load_state_dict(self.q_net.state_dict())
         self.target_net.requires_grad_(False)
         self.networks = {"q": self.q_net, "target": self.target_net}

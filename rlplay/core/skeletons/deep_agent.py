@@ -4,9 +4,10 @@ Train it:    rlplay train cartpole --algo THIS_FILE.py:MyDeepAgent --episodes 20
 Watch it:    rlplay play cartpole --algo THIS_FILE.py:MyDeepAgent
 
 DeepAgent (rlplay/core/agents/deep.py) gives you: self.codec (observations as tensors),
-self.networks (name -> torch module: saved and loaded for you), self.optimiser,
-self.forward(name, obs) (one output row, no gradient), self.forward_every_state(name) (every
-state of a grid, for the values and arrows), self.check_finite(loss) and state_dict().
+self.network(n_out) (a new network shaped by the settings), self.networks (name -> torch
+module: saved and loaded for you), self.optimiser, self.forward(name, obs) (one output row, no
+gradient), self.forward_every_state(name) (every state of a grid, for the values and arrows),
+self.check_finite(loss) and state_dict().
 This skeleton learns online from the last transition (no replay memory, no target network):
 add them as rlplay/core/agents/dqn.py does.
 """
@@ -39,7 +40,7 @@ class MyDeepAgent(DeepAgent):
         from rlplay.core.agents import _torch  # torch is imported only when an agent is built
 
         with _torch.seeded(self.torch_seed):
-            self.networks["q"] = _torch.mlp(self.codec.dim, config.hidden_units, config.hidden_layers, self.n_actions)
+            self.networks["q"] = self.network(self.n_actions)  # hidden_units, hidden_layers, activation, init
         self.optimiser = _torch.adam(list(self.networks["q"].parameters()), config.lr)
 
     def act(self, obs: Any) -> int:
