@@ -87,7 +87,7 @@ class ActorCritic(PolicyAgent):
         a = torch.as_tensor(actions, dtype=torch.int64)
         logp, entropy = _torch.log_probs_and_entropy(self.networks["policy"](x), a)
         loss = self.descend(-(logp * adv).mean(), torch.nn.functional.mse_loss(values, returns), entropy)
-        self.trace_update(advantages, values.detach().numpy(), returns.numpy(), kl_from=(x, a, logp.detach()))
+        self.trace_update(self.data_stats(advantages, values.detach().numpy(), returns.numpy()), kl_from=(x, a, logp.detach()))
         return loss
 
 

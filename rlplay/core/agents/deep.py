@@ -199,24 +199,34 @@ class PolicyAgent(DeepAgent):
                            "entropy": float(mean_entropy.item()), **stats}
         return value
 
-    def trace_update(self, advantages: np.ndarray, values: np.ndarray | None, returns: np.ndarray,
-                     kl_from: tuple | None = None, **more: float | None) -> None:
-        """One point per update in the internals' series, from the update's raw advantages, the
-        critic's values before it and the returns it was fitted to (None: no critic). ``kl_from``:
-        (states, actions, log π_old) to measure the update's KL on."""
-        from rlplay.core.agents.internals import explained_variance
+    def data_stats(self, advantages: np.ndarray, values: np.ndarray | None, returns: np.ndarray) -> tuple | None:
+        """The internals' numbers of an update's data, for :meth:`trace_update`: (advantages' mean,
+        their spread, the critic's explained variance), from the raw advantages, the critic's values
+        before the update and the returns it is fitted to (None: no critic); None when this update
+        is not traced. PPO asks right after its GAE: numpy is warm then, and after its epochs of
+        torch, the same numbers cost three times as much."""
+        from rlplay.core.agents.internals import explained_variance, mean_and_var
 
+        if not self.tracing():
+            return None
+        mean, var = mean_and_var(np.asarray(advantages, dtype=np.float64))
+        return mean, var ** 0.5, None if values is None else explained_variance(values, returns)
+
+    def trace_update(self, data: tuple | None, kl_from: tuple | None = None, **more: float | None) -> None:
+        """One point per update in the internals' series: ``data`` from :meth:`data_stats`, the
+        update's own numbers from ``last_stats`` and ``more``. ``kl_from``: (states, actions,
+        log π_old) to measure the update's KL on."""
         norms, self.grad_norms = self.grad_norms, []
         tracing = self.tracing()
         self.updates_seen += 1
-        if not tracing:
+        if not tracing or data is None:
             return
         if kl_from is not None:
             more["approx_kl"] = self.approx_kl(*kl_from)
         s = self.last_stats
-        self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=float(np.mean(norms)) if norms else None,
-                       adv_mean=float(np.mean(advantages)), adv_std=float(np.std(advantages)),
-                       explained_variance=None if values is None else explained_variance(values, returns), **more)
+        adv_mean, adv_std, explained = data
+        self.trace.add(entropy=s["entropy"], loss=s["loss"], grad_norm=sum(norms) / len(norms) if norms else None,
+                       adv_mean=adv_mean, adv_std=adv_std, explained_variance=explained, **more)
 
     def tracing(self) -> bool:
         """Whether the update under way goes into the internals trace."""

@@ -86,6 +86,7 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
             next_values = critic(x2).squeeze(1).numpy().astype(np.float64)
         advantages = gae(np.asarray(rewards, dtype=np.float64), values, next_values, np.asarray(terminated, dtype=np.float64),
                          np.asarray(done, dtype=np.float64), cfg.gamma, cfg.gae_lambda)
+        data = self.data_stats(advantages, values, advantages + values)
         adv_all = torch.as_tensor(advantages, dtype=torch.float32)
         returns_all = torch.as_tensor(advantages + values, dtype=torch.float32)
 
@@ -123,7 +124,7 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
         self.last_stats = {"loss": float(mean[0]), "policy_loss": float(mean[1]), "value_loss": float(mean[2]),
                            "entropy": float(mean[3]), "approx_kl": approx_kl, "clip_fraction": clipped / (cfg.n_epochs * n),
                            "updates": self.updates}
-        self.trace_update(advantages, values, advantages + values, approx_kl=approx_kl,
+        self.trace_update(data, approx_kl=approx_kl,
                           clip_fraction=self.last_stats["clip_fraction"])
         return float(mean[0])
 

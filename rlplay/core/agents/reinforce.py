@@ -88,8 +88,8 @@ class Reinforce(PolicyAgent):
         if cfg.normalize_returns and len(advantage) > 1:
             advantage = (advantage - advantage.mean()) / (advantage.std() + 1e-8)
         loss = self.descend(-(logp * advantage).mean(), value_loss, entropy, samples=len(self.returns))
-        self.trace_update(raw_advantage, None if values is None else values.detach().numpy(), returns.numpy(),
-                          kl_from=(x, actions, logp.detach()))
+        data = self.data_stats(raw_advantage, None if values is None else values.detach().numpy(), returns.numpy())
+        self.trace_update(data, kl_from=(x, actions, logp.detach()))
         self.obs, self.actions, self.returns, self.episodes_held = [], [], [], 0
         return loss
 
