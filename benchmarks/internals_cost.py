@@ -7,8 +7,11 @@ making the Internals a snapshot carries, afresh at each of the playground's 30 s
 
     python benchmarks/internals_cost.py                      # every deep preset, 3,000 steps, 3 rounds
     python benchmarks/internals_cost.py --presets cartpole --steps 5000 --rounds 5
+    python benchmarks/internals_cost.py --per-update --presets cartpole-ppo cartpole-a2c --steps 20000
 
-The claim it checks: the trace costs at most 1% of the training's speed.
+The claim it checks: the trace costs at most 1% of the training's speed. At these sizes the
+on/off ratio is within the machine's noise; ``--per-update`` (policy agents) times the trace
+itself inside the training instead, against the update it belongs to, which is steadier.
 """
 
 from __future__ import annotations
@@ -43,13 +46,52 @@ def train_cpu_seconds(preset: str, steps: int, record: bool, seed: int) -> tuple
     return train, per_call, session.total_steps
 
 
+def per_update(preset: str, steps: int, seed: int) -> tuple[float, float, float]:
+    """(µs of the trace, ms of the whole update) per update of a policy agent, timed in place, and
+    the trace's share of the whole training's seconds."""
+    from rlplay.core.agents.deep import PolicyAgent
+    from rlplay.core.run.session import Session
+    from rlplay.core.world.scenes import load_scene
+
+    session = Session(load_scene(preset), seed=seed)
+    agent = session.agent
+    if not isinstance(agent, PolicyAgent):
+        raise SystemExit(f"--per-update: {preset} is not a policy agent's preset")
+    spent, updates = [0.0, 0.0], [0]
+
+    def timed(method, slot: int, count: bool = False):
+        def run(*args, **kwargs):
+            t0 = time.perf_counter()
+            out = method(*args, **kwargs)
+            spent[slot] += time.perf_counter() - t0
+            updates[0] += count
+            return out
+        return run
+
+    # The instance's own attributes shadow the class's: this agent alone is timed.
+    agent.data_stats, agent.trace_update = timed(agent.data_stats, 0), timed(agent.trace_update, 0, True)
+    agent._update = timed(agent._update, 1)
+    session.set_eval_plan(session.evaluations.plan.__class__())
+    t0 = time.perf_counter()
+    session.run(steps=steps, publish_hz=0)
+    return spent[0] / updates[0] * 1e6, spent[1] / updates[0] * 1e3, spent[0] / (time.perf_counter() - t0)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--presets", nargs="*", default=list(PRESETS))
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=3, help="runs of each kind, interleaved")
     ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--per-update", action="store_true", help="time the trace inside the update (policy agents)")
     args = ap.parse_args(argv)
+    if args.per_update:
+        print(f"{'preset':<20} {'trace µs':>9} {'update ms':>10} {'of the update':>14} {'of the training':>16}")
+        for preset in args.presets:
+            runs = [per_update(preset, args.steps, args.seed + k) for k in range(args.rounds)]
+            trace, update, share = (statistics.median(r[i] for r in runs) for i in range(3))
+            print(f"{preset:<20} {trace:9.1f} {update:10.2f} {trace / (update * 1e3):14.2%} {share:16.2%}", flush=True)
+        return 0
     print(f"{'preset':<20} {'off s':>7} {'on s':>7} {'on/off':>7}  {'internals() ms':>14}  {'at 30 Hz':>9}")
     for preset in args.presets:
         off, on, calls = [], [], []

@@ -41,7 +41,7 @@ class Reinforce(PolicyAgent):
     update_rule = "θ ← θ + lr ∇ Σ_t log π(a_t|s_t) (G_t − b(s_t)), G_t the return from t"
 
     value_name = "baseline"
-    trace_every = 4  # an update is most of its training's cost: a traced one measures KL in a pass of its own
+    trace_every = 16  # a traced update measures KL in a pass of its own: 1 in 4 took 1.4% of the training, 1 in 16 0.6%
 
     def __init__(self, world: World, config: Any, seed: int) -> None:
         super().__init__(world, config, seed, with_value=config.baseline)
