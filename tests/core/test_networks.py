@@ -95,3 +95,28 @@ def test_a_tanh_agent_saved_acts_the_same_loaded(tmp_path):
     assert loaded.agent.greedy_batch(obs) == session.agent.greedy_batch(obs)
     assert [loaded.agent.greedy(o) for o in obs] == [session.agent.greedy(o) for o in obs]
     assert np.array_equal(loaded.agent.probs(obs[0]), session.agent.probs(obs[0]))
+
+
+def test_a_policy_network_put_in_place_is_the_one_that_acts():
+    """A subclass may build its own policy network after PolicyAgent's: acting follows it."""
+    import torch
+
+    from rlplay.core.agents import _torch
+
+    session = Session(load_scene("cartpole-ppo"), seed=6)
+    agent = session.agent
+    obs = [np.array([0.02 * i, 0.3, -0.04 * i, -0.2], dtype=np.float32) for i in range(-6, 7)]
+    with _torch.seeded(9):
+        other = _torch.mlp(4, 16, 1, 2, init="orthogonal", out_scale=1.0)  # strongly opinionated, unlike the start
+    with torch.no_grad():
+        want = other(torch.from_numpy(np.stack(obs))).argmax(dim=1).tolist()
+    agent.networks["policy"] = other
+    assert agent.greedy_batch(obs) == want
+    assert [agent.greedy(o) for o in obs] == want
+
+    class Plain(torch.nn.Module):  # no numpy forward: acting goes through torch
+        def forward(self, x):
+            return other(x)
+
+    agent.networks["policy"] = Plain()
+    assert agent.greedy_batch(obs) == want and [agent.greedy(o) for o in obs] == want

@@ -62,8 +62,8 @@ class MLP(nn.Sequential):
 class NumpyForward:
     """An MLP's forward computed by numpy on views of its parameters, for acting and evaluating.
 
-    A batch of one through torch is mostly per-operation overhead (18 µs of a PPO step's 107);
-    numpy does the same three small matrix products in a third of that. The views share memory
+    A batch of one through torch is mostly per-operation overhead: acting on CartPole took 18 µs
+    a step through torch, 11 through numpy (PPO). The views share memory
     with the parameters, which the optimiser changes in place, so they never go stale; whoever
     replaces a parameter tensor (a new network) makes a new NumpyForward. float32 as torch, but a
     different matrix kernel: the outputs agree to about 1e-7, not bit for bit."""

@@ -172,7 +172,7 @@ class PolicyAgent(DeepAgent):
             self.networks["policy"] = self.network(self.n_actions, out_scale=0.01)
             if with_value:
                 self.networks[self.value_name] = self.network(1)
-        self.policy_numpy = self.networks["policy"].numpy_forward()  # acting and evaluating, one row or a few
+        self._numpy_policy: tuple[Any, Any] = (None, None)  # (the policy network, its numpy forward)
         self.params = [p for net in self.networks.values() for p in net.parameters()]
         self.optimiser = _torch.adam(self.params, cfg.lr)
         self.last_stats: dict[str, Any] = {}
@@ -259,11 +259,24 @@ class PolicyAgent(DeepAgent):
         values = self.forward_every_state(self.value_name) if self.value_name in self.networks else None
         return None if values is None else values[:, 0]
 
+    def policy_numpy(self) -> Any:
+        """The policy network's numpy forward (acting and evaluating on a box), or None where the
+        network has none (a grid's one-hot input, a network of a subclass's own); made anew if a
+        subclass has put another network in its place."""
+        net = self.networks["policy"]
+        held, fast = self._numpy_policy
+        if held is not net:
+            make = getattr(net, "numpy_forward", None)
+            fast = make() if make is not None and not self.codec.discrete else None
+            self._numpy_policy = (net, fast)
+        return fast
+
     def logits(self, obs: Any) -> np.ndarray:
         """The policy's logits for one observation (numpy, float32)."""
-        if self.codec.discrete:
+        fast = self.policy_numpy()
+        if fast is None:
             return self.forward("policy", obs)
-        return self.policy_numpy(np.asarray(obs, dtype=np.float32).reshape(self.codec.dim))
+        return fast(np.asarray(obs, dtype=np.float32).reshape(self.codec.dim))
 
     def probs(self, obs: Any) -> np.ndarray:
         # The ufuncs' reductions that ndarray.max and .sum call, without their Python layers (once a step).
@@ -281,10 +294,11 @@ class PolicyAgent(DeepAgent):
         return int(np.argmax(self.logits(obs)))
 
     def greedy_batch(self, observations: list[Any]) -> list[int]:
-        if self.codec.discrete:
+        fast = self.policy_numpy()
+        if fast is None:
             return self.forward_batch("policy", observations).argmax(axis=1).tolist()
         rows = np.asarray(observations, dtype=np.float32).reshape(len(observations), self.codec.dim)
-        return self.policy_numpy(rows).argmax(axis=1).tolist()
+        return fast(rows).argmax(axis=1).tolist()
 
     def view(self, obs: Any, states: Sequence[int] | None = None) -> AgentView:  # small tables: all of it
         current: dict[str, Any] = {}
