@@ -34,25 +34,28 @@ def test_explained_variance_is_one_for_a_perfect_critic_and_zero_for_a_constant(
 
 
 def test_dqn_internals_after_training_rounds():
+    from rlplay.core.agents.dqn import RECORD_EVERY
+
     session = Session(load_scene("cartpole"), params={"learning_starts": 200, "train_freq": 100, "gradient_steps": 4}, seed=1)
     assert session.snapshot.view.internals.updates == 0 and session.snapshot.view.internals.q_values is None
-    session.run(steps=700)
+    rounds = RECORD_EVERY // 4 + 1  # 4 gradient steps a round: the last round's first step is the second traced
+    steps = 200 + 100 * rounds
+    session.run(steps=steps)
     inside: Internals = session.snapshot.view.internals
     agent = session.agent
-    assert inside.updates == 20  # 4 gradient steps in each round, at steps 300, 400, ..., 700
-    # Every 16th gradient step is traced (0 and 16: in the first round and the fifth).
+    assert inside.updates == 4 * rounds  # 4 gradient steps in each round, at steps 300, 400, ...
     assert len(inside.get("loss").values) == 2 and inside.get("epsilon").last == pytest.approx(agent.epsilon)
     assert inside.get("grad_norm").last > 0
     td = inside.histograms[0]
     assert td.name == "TD error" and td.n == 2 * 64 and sum(td.counts) == td.n
     assert inside.q_values.actions == ("0", "1") and inside.q_values.states == 128
-    # Q over the replay agrees with the network on 128 of the 700 stored states, evenly spread.
-    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, 699, 128).astype(int))]])
+    # Q over the replay agrees with the network on 128 of the stored states, evenly spread.
+    q = np.stack([agent.forward("q", s) for s in agent.memory.obs[np.unique(np.linspace(0, steps - 1, 128).astype(int))]])
     assert inside.q_values.mean == pytest.approx(tuple(q.mean(axis=0)), rel=1e-4)
     facts = dict(inside.facts)
-    assert facts["replay"] == "700 / 100,000" and facts["target sync"] == f"in {256 - 700 % 256} steps"
+    assert facts["replay"] == f"{steps:,} / 100,000" and facts["target sync"] == f"in {256 - steps % 256} steps"
     ages = inside.get("age").last
-    assert 0 <= ages <= 700
+    assert 0 <= ages <= steps
 
 
 @pytest.mark.parametrize("scene", ["cartpole-ppo", "cartpole-a2c", "cartpole-reinforce"])

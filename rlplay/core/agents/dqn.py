@@ -29,7 +29,7 @@ from rlplay.core.params import active_bugs, hp
 
 TUTORIAL_SYNC_EPISODES = 100  # the tutorial synced its target network every 100 episodes
 Q_SAMPLE = 128  # stored states the internals panel's Q(s, ·) statistics are taken over
-RECORD_EVERY = 16  # gradient steps between two recorded in the internals trace: ≤ 1% of the training
+RECORD_EVERY = 32  # gradient steps between two recorded in the internals trace: 0.4-0.5% of the training (16: 0.5-0.9%)
 
 
 @dataclass(frozen=True)
@@ -232,7 +232,7 @@ class DQN(DeepAgent):
         q = self.q_net(x).gather(1, torch.from_numpy(actions).unsqueeze(1)).squeeze(1)
         loss_fn = torch.nn.functional.smooth_l1_loss if cfg.loss == "huber" else torch.nn.functional.mse_loss
         loss = loss_fn(q, y)
-        # Gradient norms cost a pass of their own without clipping: then every 8th step is measured.
+        # Gradient norms cost a pass of their own without clipping: then only the traced steps are measured.
         record = self.record_internals and self.gradient_steps_done % RECORD_EVERY == 0
         norm = _torch.descend(self.optimiser, loss, self.q_params, cfg.max_grad_norm, measure=record)
         self.gradient_steps_done += 1
@@ -241,18 +241,27 @@ class DQN(DeepAgent):
             self._epsilon = self._scheduled_epsilon(self.gradient_steps_done)
         value = float(loss.item())
         if record:
-            ages = self.memory.last_ages()
-            self._round.append((value, norm, (q - y).detach().numpy(), float(q.detach().mean()), float(ages.mean())))
+            self._record_step(value, norm, q, y)
         return value
+
+    def _record_step(self, loss: float, norm: float | None, q: Any, y: Any) -> None:
+        """Keep a traced gradient step's numbers for its round's point (see :meth:`_trace_round`):
+        its loss, gradient norm, TD errors, mean Q and the mean age of its batch. The means are
+        the ufuncs' own reductions: np.mean's Python layers were a third of the trace's cost."""
+        td = (q.detach() - y).numpy()
+        ages = self.memory.last_ages()
+        self._round.append((loss, norm, td, float(np.add.reduce(q.detach().numpy())) / len(td),
+                            float(np.add.reduce(ages)) / len(ages), float(np.add.reduce(np.abs(td))) / len(td)))
 
     def _trace_round(self) -> None:
         """One point per training round in the internals' series: the means over its recorded gradient steps."""
         rows, self._round = self._round, []
         norms = [r[1] for r in rows if r[1] is not None]
-        self.trace.td_errors.append(np.concatenate([r[2] for r in rows]))
-        self.trace.add(loss=np.mean([r[0] for r in rows]), grad_norm=np.mean(norms) if norms else None,
-                       td_abs=np.mean([np.abs(r[2]).mean() for r in rows]), q_mean=np.mean([r[3] for r in rows]),
-                       age=np.mean([r[4] for r in rows]), epsilon=self._epsilon)
+        n = len(rows)
+        self.trace.td_errors.append(rows[0][2] if n == 1 else np.concatenate([r[2] for r in rows]))
+        self.trace.add(loss=sum(r[0] for r in rows) / n, grad_norm=sum(norms) / len(norms) if norms else None,
+                       td_abs=sum(r[5] for r in rows) / n, q_mean=sum(r[3] for r in rows) / n,
+                       age=sum(r[4] for r in rows) / n, epsilon=self._epsilon)
 
     def _next_value(self, next_obs: Any, *, bugs: bool = True) -> float:
         """The bootstrap value of s' exactly as the batch update computes it (``bugs`` off: as it would without them)."""
