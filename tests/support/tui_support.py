@@ -131,6 +131,9 @@ async def inspect(app, *paths: str):
     assert not app.engine.training, "inspect waits behind the training job: pause first"
     job = app.engine.submit(Job("call", command="inspect", args=paths))
     await app.settle()
-    assert not job.failed and isinstance(job.result, bytes), f"inspect {paths} failed: {job.result!r}"
+    if job.failed or not isinstance(job.result, bytes):  # say why: the worker's error is a notification, or it is gone
+        said = [f"{n.title}: {n.message}" for n in app._notifications]
+        alive = getattr(app.engine, "_alive", None)
+        pytest.fail(f"inspect {paths} failed: {job.result!r}; worker alive: {alive}; notifications: {said}")
     values = pickle.loads(job.result)
     return values[0] if len(paths) == 1 else values
