@@ -29,7 +29,7 @@ from rlplay.core.params import active_bugs, hp
 
 TUTORIAL_SYNC_EPISODES = 100  # the tutorial synced its target network every 100 episodes
 Q_SAMPLE = 128  # stored states the internals panel's Q(s, ·) statistics are taken over
-RECORD_EVERY = 32  # gradient steps between two recorded in the internals trace: 0.4-0.5% of the training (16: 0.5-0.9%)
+RECORD_EVERY = 32  # gradient steps between two recorded in the internals trace: 0.3-0.5% of the training (16: 0.5-0.9%)
 
 
 @dataclass(frozen=True)

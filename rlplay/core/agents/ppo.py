@@ -86,9 +86,10 @@ class PPO(ActorCritic):  # its rollout is gathered as actor-critic's; the update
             next_values = critic(x2).squeeze(1).numpy().astype(np.float64)
         advantages = gae(np.asarray(rewards, dtype=np.float64), values, next_values, np.asarray(terminated, dtype=np.float64),
                          np.asarray(done, dtype=np.float64), cfg.gamma, cfg.gae_lambda)
-        data = self.data_stats(advantages, values, advantages + values)
+        returns = advantages + values  # the critic's targets
+        data = self.data_stats(advantages, values, returns)
         adv_all = torch.as_tensor(advantages, dtype=torch.float32)
-        returns_all = torch.as_tensor(advantages + values, dtype=torch.float32)
+        returns_all = torch.as_tensor(returns, dtype=torch.float32)
 
         n = len(actions)
         size = min(cfg.minibatch_size, n)
